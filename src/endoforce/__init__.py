@@ -1,0 +1,11 @@
+"""endoforce: mechanics of clathrin-mediated endocytosis in yeast.
+
+Reproduces and extends Tweten, Bayly & Carlsson, Phys. Rev. E 95, 052414 (2017): the actin force
+f_A(r) needed to overcome turgor, membrane bending, the coat and the cell wall, and the actin growth
+profile g(r) that generates it. See SPEC-derived docs in ``docs/``.
+"""
+
+from endoforce.params import BETA_DEFAULT, KBT_PN_NM, ParameterError, Params
+
+__all__ = ["BETA_DEFAULT", "KBT_PN_NM", "ParameterError", "Params"]
+__version__ = "0.1.0"
