@@ -1,0 +1,200 @@
+"""Force balance and the required actin force (SPEC section 6).
+
+f_A(r) = -(P0 + f_W + f_M + f_CGP) on 0 <= r <= R_A (eq. 1); R_W is the first radius where f_A
+changes from pulling (< 0) to pushing (> 0), interpolated; F_A = |int_0^R_W 2 pi r f_A dr|.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+from scipy.integrate import trapezoid
+
+from endoforce.membrane import MembraneForm, Shape, coat_force, helfrich_force
+from endoforce.params import Params
+from endoforce.shape import GaussianShape
+from endoforce.wall.base import WallResult
+from endoforce.wall.spring import solve_spring_wall
+
+WallModel = Literal["continuum", "spring"]
+
+#: Default spacing of the forces grid, nm. R_W is interpolated between grid points, and the
+#: profile varies on ~20 nm, so 0.1 nm resolves every force to well below 1e-3 relative.
+GRID_STEP_NM = 0.1
+
+
+def forces_grid(R_A_nm: float, step_nm: float = GRID_STEP_NM) -> np.ndarray:
+    """Uniform radial grid 0 .. R_A (inclusive)."""
+    n = max(int(round(R_A_nm / step_nm)), 10)
+    return np.linspace(0.0, R_A_nm, n + 1)
+
+
+@dataclass(frozen=True)
+class BalanceNumbers:
+    """Headline numbers of a force balance (SPEC section 6)."""
+
+    R_W_nm: float
+    F_A_pN: float
+    net_force_residual: float
+    peak_pull_mpa: float
+
+
+@dataclass(frozen=True)
+class ForceBalance:
+    """Required actin force and its parts on the forces grid (SPEC sections 6 and 10)."""
+
+    r_nm: np.ndarray
+    f_A_mpa: np.ndarray
+    f_W_mpa: np.ndarray
+    f_M_mpa: np.ndarray
+    f_CGP_mpa: np.ndarray
+    P0_mpa: float
+    R_W_nm: float
+    F_A_pN: float
+    net_force_residual: float
+    peak_pull_mpa: float
+    delta_nm: float
+    beta_per_nm2: float
+    A_nm: float
+    wall: WallResult
+    params: Params
+    shape: Any = field(repr=False, compare=False, default=None)
+    wall_time_s: float = 0.0
+
+    def summary(self) -> dict[str, Any]:
+        """The SPEC section 10 summary.json keys of the forces stage."""
+        return {
+            "F_A_pN": self.F_A_pN,
+            "R_W_nm": self.R_W_nm,
+            "net_force_residual": self.net_force_residual,
+            "delta_nm": self.delta_nm,
+            "beta_per_nm2": self.beta_per_nm2,
+            "A_nm": self.A_nm,
+            "peak_pull_mpa": self.peak_pull_mpa,
+            "wall_model": self.wall.model,
+            "wall_contact_start_nm": self.wall.contact_start_nm,
+            "wall_iterations": self.wall.iterations,
+            "wall_balance_residual": self.wall.balance_residual,
+            "forces_wall_time_s": self.wall_time_s,
+            "params": self.params.to_dict(),
+        }
+
+
+def first_pull_to_push_crossing(r_nm: np.ndarray, f_mpa: np.ndarray) -> float:
+    """First radius where f goes from < 0 to > 0, linearly interpolated (SPEC section 6).
+
+    Raises ValueError when f never pulls, or never turns to pushing after pulling.
+    """
+    pulling = np.nonzero(f_mpa < 0)[0]
+    if pulling.size == 0:
+        raise ValueError("f_A never pulls (f_A >= 0 everywhere): no endocytic width R_W")
+    start = pulling[0]
+    after = np.nonzero(f_mpa[start:] > 0)[0]
+    if after.size == 0:
+        raise ValueError("f_A pulls but never changes to pushing inside R_A: no R_W")
+    j = start + after[0]
+    i = j - 1
+    while f_mpa[i] == 0 and i > start:
+        i -= 1
+    r0, r1, f0, f1 = r_nm[i], r_nm[j], f_mpa[i], f_mpa[j]
+    return float(r0 + (r1 - r0) * (-f0) / (f1 - f0))
+
+
+def _integral_to(r_nm: np.ndarray, f_mpa: np.ndarray, R_nm: float) -> float:
+    """int_0^R 2 pi r f dr with the last partial cell (f linear in it) included, pN."""
+    y = 2 * np.pi * r_nm * f_mpa
+    j = int(np.searchsorted(r_nm, R_nm))
+    full = trapezoid(y[:j], r_nm[:j]) if j > 1 else 0.0
+    if 0 < j < r_nm.size and R_nm > r_nm[j - 1]:
+        y_R = np.interp(R_nm, r_nm, y)
+        full += 0.5 * (y[j - 1] + y_R) * (R_nm - r_nm[j - 1])
+    return float(full)
+
+
+def balance_numbers(r_nm: np.ndarray, f_A_mpa: np.ndarray) -> BalanceNumbers:
+    """R_W, F_A, the net-force residual int 2 pi r f_A / int |2 pi r f_A| and the peak pull."""
+    R_W = first_pull_to_push_crossing(r_nm, f_A_mpa)
+    F_A = abs(_integral_to(r_nm, f_A_mpa, R_W))
+    y = 2 * np.pi * r_nm * f_A_mpa
+    total_abs = trapezoid(np.abs(y), r_nm)
+    residual = float(trapezoid(y, r_nm) / total_abs) if total_abs > 0 else 0.0
+    return BalanceNumbers(R_W_nm=R_W, F_A_pN=F_A, net_force_residual=residual,
+                          peak_pull_mpa=float(-np.min(f_A_mpa)))
+
+
+def solve_wall(model: WallModel, shape: Shape, params: Params, r_nm: np.ndarray,
+               options: dict[str, Any] | None = None) -> WallResult:
+    """Dispatch to the chosen wall model (SPEC section 5)."""
+    options = dict(options or {})
+    if model == "spring":
+        return solve_spring_wall(shape, params, r_nm, **options)
+    if model == "continuum":
+        from endoforce.wall.continuum import solve_continuum_wall
+
+        return solve_continuum_wall(shape, params, r_nm, **options)
+    raise ValueError(f"wall model {model!r} is not one of continuum, spring")
+
+
+def compute_forces(params: Params, *, shape: Shape | None = None,
+                   wall: WallModel = "continuum",
+                   profiles: str | Path | Sequence[str | Path] | None = None,
+                   selection: str | None = None,
+                   r_nm: np.ndarray | None = None,
+                   membrane_form: MembraneForm = "full",
+                   include_membrane: bool = True, include_coat: bool = True,
+                   wall_options: dict[str, Any] | None = None) -> ForceBalance:
+    """The whole forces stage: profile -> f_M, f_CGP, f_W -> f_A, R_W, F_A (SPEC 2-6).
+
+    Parameters
+    ----------
+    params : model parameters; ``params.A`` and ``params.beta`` define the default profile.
+    shape : membrane shape w(r); default the Gaussian of ``params`` or of ``profiles``.
+    wall : "continuum" (FE contact, default) or "spring" (spring bed).
+    profiles, selection : traced profile file(s) and the named selection of halves; the
+        mean profile's Gaussian fit then replaces params.A and params.beta.
+    r_nm : forces grid (default uniform 0.1 nm on 0..R_A).
+    membrane_form : "full" shape equation (default) or the paper's eq. 2 ("paper").
+    include_membrane, include_coat : switch f_M and f_CGP off (the paper's spring-bed
+        figures exclude both).
+    """
+    t0 = time.perf_counter()
+    if shape is None:
+        if profiles is not None:
+            from endoforce.profile import mean_profile_from_files
+
+            fit = mean_profile_from_files(profiles, selection=selection)
+            params = params.replace(A=fit.A_nm, beta=fit.beta_per_nm2)
+        shape = GaussianShape.from_params(params)
+    if r_nm is None:
+        r_nm = forces_grid(params.R_A)
+    r_nm = np.asarray(r_nm, dtype=float)
+    wall_result = solve_wall(wall, shape, params, r_nm, wall_options)
+    zeros = np.zeros_like(r_nm)
+    f_M = helfrich_force(shape, params, r_nm, form=membrane_form) if include_membrane else zeros
+    f_CGP = coat_force(shape, params, r_nm) if include_coat else zeros
+    f_A = -(params.P0 + wall_result.f_W_mpa + f_M + f_CGP)
+    numbers = balance_numbers(r_nm, f_A)
+    A_nm = getattr(shape, "A_nm", params.A)
+    beta = getattr(shape, "beta_per_nm2", params.beta)
+    return ForceBalance(
+        r_nm=r_nm, f_A_mpa=f_A, f_W_mpa=wall_result.f_W_mpa, f_M_mpa=f_M, f_CGP_mpa=f_CGP,
+        P0_mpa=params.P0, R_W_nm=numbers.R_W_nm, F_A_pN=numbers.F_A_pN,
+        net_force_residual=numbers.net_force_residual, peak_pull_mpa=numbers.peak_pull_mpa,
+        delta_nm=wall_result.delta_nm, beta_per_nm2=float(beta), A_nm=float(A_nm),
+        wall=wall_result, params=params, shape=shape,
+        wall_time_s=time.perf_counter() - t0)
+
+
+def write_forces_csv(result: ForceBalance, path: str | Path) -> Path:
+    """forces.csv with the SPEC section 10 columns."""
+    path = Path(path)
+    cols = np.column_stack([result.r_nm, result.f_A_mpa, result.f_W_mpa, result.f_M_mpa,
+                            result.f_CGP_mpa, np.full_like(result.r_nm, result.P0_mpa)])
+    np.savetxt(path, cols, delimiter=",", fmt="%.10g", comments="",
+               header="r_nm,f_A_mpa,f_W_mpa,f_M_mpa,f_CGP_mpa,P0_mpa")
+    return path

@@ -1,0 +1,347 @@
+"""Run a study on Dask distributed, resumably (SPEC sections 10 and 11).
+
+Every point runs in a worker process through :func:`execute_point`, which never raises: a
+failing point comes back as an "error" record. The client writes each record to disk as soon as
+it arrives (atomic write), so an interrupted run keeps every finished point, and re-running the
+same study skips them.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import socket
+import time
+import traceback
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+from endoforce.study.spec import StudyPoint, StudySpec, load_study
+from endoforce.study.store import (
+    is_finished,
+    point_path,
+    read_record,
+    to_jsonable,
+    write_json_atomic,
+)
+
+PointFunction = Callable[[StudyPoint], Mapping[str, Any]]
+
+#: Environment of worker processes: one BLAS/OpenMP thread each, as the workers are the
+#: parallelism (SPEC section 11).
+SINGLE_THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
+                     "MKL_NUM_THREADS": "1"}
+#: Scheduler names handled without an address.
+SYNCHRONOUS = "synchronous"
+JOBQUEUE_KINDS = ("slurm", "pbs")
+
+
+@dataclass(frozen=True)
+class StudyResult:
+    """Outcome of :func:`run_study`.
+
+    Attributes
+    ----------
+    name : the study's name.
+    out_dir : output folder.
+    n_points : points in the study.
+    n_ok, n_failed : points finished and failed (all of them, this run and earlier ones).
+    n_skipped : points already finished on disk and not recomputed.
+    n_computed : points run this time.
+    results_csv, results_nc : the assembled table and Dataset (None if nothing finished).
+    failures : (index, key, error message) of the failed points.
+    interrupted : True if the run stopped early (Ctrl-C); re-run to complete it.
+    wall_time_s : wall time of this run, s.
+    """
+
+    name: str
+    out_dir: Path
+    n_points: int
+    n_ok: int
+    n_failed: int
+    n_skipped: int
+    n_computed: int
+    results_csv: Path | None
+    results_nc: Path | None
+    failures: tuple[tuple[int, str, str], ...]
+    interrupted: bool
+    wall_time_s: float
+
+
+def execute_point(point_fn: PointFunction, point: StudyPoint) -> dict[str, Any]:
+    """Run ``point_fn(point)`` with one BLAS thread and return the point record (never raises
+    for an ordinary exception: the error and its traceback go into the record)."""
+    started = datetime.now(UTC).isoformat(timespec="seconds")
+    t0 = time.perf_counter()
+    record = _record_head(point)
+    try:
+        with _single_blas_thread():
+            result = point_fn(point)
+        outputs, curves = _split_result(result)
+        record.update(status="ok", outputs=outputs, curves=curves)
+    except Exception as exc:
+        record.update(status="error", error=f"{type(exc).__name__}: {exc}",
+                      traceback=traceback.format_exc())
+    record.update(started_utc=started, wall_time_s=time.perf_counter() - t0,
+                  worker={"host": socket.gethostname(), "pid": os.getpid(),
+                          "omp_threads": os.environ.get("OMP_NUM_THREADS")})
+    return to_jsonable(record)
+
+
+def run_study(study: str | Path | Mapping[str, Any] | StudySpec, out_dir: str | Path, *,
+              scheduler: Any = None, n_workers: int | None = None,
+              point_fn: PointFunction | None = None, progress: bool = True,
+              retry_failed: bool = True, assemble: bool = True) -> StudyResult:
+    """Run every point of a study not yet finished in ``out_dir``; write the results.
+
+    Parameters
+    ----------
+    study : a study file, a dict of the same layout, or a :class:`StudySpec`.
+    out_dir : output folder; points/ holds one JSON record per point.
+    scheduler : None (a LocalCluster of ``n_workers`` processes, one thread each),
+        "synchronous" (in this process, no Dask), "slurm" or "pbs" (dask-jobqueue, options
+        from the study's [cluster] table), a scheduler address ("tcp://host:8786"), or a
+        ``distributed.Client``.
+    n_workers : workers of a LocalCluster or jobqueue cluster (default: usable cores).
+    point_fn : the function run per point (default :func:`evaluate_point`); must be
+        picklable for Dask and return {"outputs": {...}, "curves": {...}} or a flat dict of
+        outputs.
+    progress : show a rich progress bar with ETA.
+    retry_failed : re-run points recorded as failed (finished points are never re-run).
+    assemble : write results.csv / results.nc at the end (also after Ctrl-C).
+
+    Returns
+    -------
+    StudyResult. On Ctrl-C the finished points are kept, the partial results written, and
+    KeyboardInterrupt re-raised.
+    """
+    t0 = time.perf_counter()
+    spec = load_study(study)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    write_json_atomic(out / "study.json", spec.to_dict())
+    if point_fn is None:
+        from endoforce.study.evaluate import evaluate_point
+
+        point_fn = evaluate_point
+    points = spec.points()
+    todo: list[StudyPoint] = []
+    seen: set[str] = set()
+    n_skipped = 0
+    for p in points:
+        if p.key in seen:
+            continue
+        seen.add(p.key)
+        record = read_record(out, p.key)
+        if is_finished(record) or (record is not None and not retry_failed):
+            n_skipped += 1
+        else:
+            todo.append(p)
+    counter = _Counter(total=len(seen), done=n_skipped)
+    interrupted = False
+    try:
+        with _progress_bar(spec.name, out, counter, enabled=progress) as advance:
+            if todo:
+                if scheduler == SYNCHRONOUS:
+                    _run_synchronous(todo, point_fn, advance)
+                else:
+                    _run_distributed(todo, point_fn, advance, spec, scheduler,
+                                     n_workers)
+    except KeyboardInterrupt:
+        interrupted = True
+    result = _summarise(spec, out, points, n_skipped, counter.computed, interrupted,
+                        time.perf_counter() - t0, assemble)
+    if interrupted:
+        raise KeyboardInterrupt(
+            f"study {spec.name!r} interrupted: {result.n_ok} of {result.n_points} points "
+            f"finished and kept in {out}; re-run the same command to complete it")
+    return result
+
+
+def _summarise(spec: StudySpec, out: Path, points: list[StudyPoint], n_skipped: int,
+               n_computed: int, interrupted: bool, wall_s: float,
+               assemble: bool) -> StudyResult:
+    from endoforce.study.results import assemble_results
+
+    n_ok = 0
+    failures = []
+    for p in points:
+        record = read_record(out, p.key)
+        if is_finished(record):
+            n_ok += 1
+        elif record is not None:
+            failures.append((p.index, p.key, str(record.get("error", "unknown error"))))
+    csv_path = nc_path = None
+    if assemble and n_ok:
+        csv_path, nc_path = assemble_results(spec, out)
+    return StudyResult(name=spec.name, out_dir=out, n_points=len(points), n_ok=n_ok,
+                       n_failed=len(failures), n_skipped=n_skipped, n_computed=n_computed,
+                       results_csv=csv_path, results_nc=nc_path, failures=tuple(failures),
+                       interrupted=interrupted, wall_time_s=wall_s)
+
+
+class _Counter:
+    def __init__(self, total: int, done: int) -> None:
+        self.total, self.done, self.failed, self.computed = total, done, 0, 0
+
+
+def _store(out: Path, record: dict[str, Any], counter: _Counter) -> None:
+    write_json_atomic(point_path(out, record["key"]), record)
+    counter.done += 1
+    counter.computed += 1
+    if record.get("status") != "ok":
+        counter.failed += 1
+
+
+def _run_synchronous(todo: list[StudyPoint], point_fn: PointFunction,
+                     advance: Callable[[dict[str, Any]], None]) -> None:
+    for p in todo:
+        advance(execute_point(point_fn, p))
+
+
+def _run_distributed(todo: list[StudyPoint], point_fn: PointFunction,
+                     advance: Callable[[dict[str, Any]], None], spec: StudySpec,
+                     scheduler: Any, n_workers: int | None) -> None:
+    from distributed import as_completed
+
+    with _client(scheduler, n_workers, spec) as client:
+        futures = {client.submit(execute_point, point_fn, p, key=f"endoforce-point-{p.key}",
+                                 pure=False): p for p in todo}
+        try:
+            for fut in as_completed(list(futures)):
+                p = futures.pop(fut)
+                try:
+                    record = fut.result()
+                except Exception as exc:  # a killed worker, a lost connection, ...
+                    record = to_jsonable(_record_head(p))
+                    record.update(status="error", error=f"{type(exc).__name__}: {exc}",
+                                  traceback=traceback.format_exc())
+                fut.release()
+                advance(record)
+        finally:
+            if futures:
+                client.cancel(list(futures))
+
+
+@contextlib.contextmanager
+def _client(scheduler: Any, n_workers: int | None, spec: StudySpec) -> Iterator[Any]:
+    """A distributed Client for ``scheduler``; clusters created here are closed on exit."""
+    from distributed import Client, LocalCluster
+
+    if isinstance(scheduler, Client):
+        yield scheduler
+        return
+    cluster = None
+    if scheduler is None:
+        cluster = LocalCluster(n_workers=n_workers or usable_cores(), threads_per_worker=1,
+                               processes=True, dashboard_address=None,
+                               env=dict(SINGLE_THREAD_ENV))
+        client = Client(cluster)
+    elif isinstance(scheduler, str) and scheduler.lower() in JOBQUEUE_KINDS:
+        cluster = make_jobqueue_cluster(scheduler.lower(), dict(spec.cluster))
+        cluster.scale(n_workers or 1)
+        client = Client(cluster)
+    elif isinstance(scheduler, str):
+        client = Client(scheduler)
+    else:
+        raise TypeError(f"scheduler={scheduler!r}: expected None, 'synchronous', 'slurm', "
+                        f"'pbs', an address string or a distributed.Client")
+    try:
+        yield client
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def make_jobqueue_cluster(kind: str, options: dict[str, Any]) -> Any:
+    """A dask-jobqueue SLURMCluster or PBSCluster with one single-threaded worker per job
+    slot; ``options`` come from the study's [cluster] table (cores, memory, walltime, queue,
+    account, ...). Needs the ``hpc`` extra (``pip install endoforce[hpc]``)."""
+    try:
+        import dask_jobqueue
+    except ImportError as exc:
+        raise RuntimeError(f"scheduler {kind!r} needs dask-jobqueue: "
+                           f"pip install 'endoforce[hpc]'") from exc
+    cls = {"slurm": dask_jobqueue.SLURMCluster, "pbs": dask_jobqueue.PBSCluster}[kind]
+    opts = {"cores": 1, "memory": "4GB", "processes": 1}
+    opts.update(options)
+    prologue = [f"export {k}={v}" for k, v in SINGLE_THREAD_ENV.items()]
+    opts["job_script_prologue"] = prologue + list(opts.get("job_script_prologue", []))
+    return cls(**opts)
+
+
+def usable_cores() -> int:
+    """Cores this process may run on (affinity-aware)."""
+    try:
+        return max(len(os.sched_getaffinity(0)), 1)
+    except AttributeError:
+        return max(os.cpu_count() or 1, 1)
+
+
+class _Advance:
+    """Store a finished record and advance the progress bar (if any)."""
+
+    def __init__(self, out: Path, counter: _Counter, bar: Any = None, task: Any = None) -> None:
+        self.out, self.counter, self.bar, self.task = out, counter, bar, task
+
+    def __call__(self, record: dict[str, Any]) -> None:
+        _store(self.out, record, self.counter)
+        if self.bar is not None:
+            self.bar.update(self.task, completed=self.counter.done, failed=self.counter.failed)
+
+
+@contextlib.contextmanager
+def _progress_bar(name: str, out: Path, counter: _Counter,
+                  enabled: bool) -> Iterator[_Advance]:
+    if not enabled:
+        yield _Advance(out, counter)
+        return
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    columns = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+               TextColumn("{task.fields[failed]} failed"), TimeElapsedColumn(),
+               TextColumn("ETA"), TimeRemainingColumn())
+    with Progress(*columns) as bar:
+        task = bar.add_task(name, total=counter.total, completed=counter.done,
+                            failed=counter.failed)
+        yield _Advance(out, counter, bar, task)
+
+
+def _record_head(point: StudyPoint) -> dict[str, Any]:
+    return {
+        "key": point.key, "index": point.index, "coords": dict(point.coords),
+        "identity": point.identity(), "profiles": point.profiles,
+        "finished_utc": datetime.now(UTC).isoformat(timespec="seconds"),
+    }
+
+
+def _split_result(result: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+    if not isinstance(result, Mapping):
+        raise TypeError(f"point function returned {type(result).__name__}, expected a dict")
+    if "outputs" in result:
+        return dict(result["outputs"]), dict(result.get("curves") or {})
+    return dict(result), {}
+
+
+@contextlib.contextmanager
+def _single_blas_thread() -> Iterator[None]:
+    """Limit BLAS/OpenMP pools to one thread (workers already get the env; this also covers
+    workers started without it, e.g. ``dask worker --no-nanny``)."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:
+        yield
+        return
+    with threadpool_limits(limits=1):
+        yield

@@ -1,0 +1,306 @@
+"""Axisymmetric linear-elastic layers for the wall contact model (SPEC section 5): mesh, assembly,
+static condensation onto the contact face.
+
+Geometry in the (r, z) half-plane, z positive toward the wall (SPEC section 0). The flat reference
+layers are a membrane ``-h_M <= z <= 0`` (optional) and a wall (or any elastic block) ``0 <= z <=
+h_W``, both ``0 <= r <= R``, meshed by netgen as one mesh whose shared edge ``z = 0`` is the contact
+face ("iface"). Each body gets its own H1 space (``definedon`` its region), so the two bodies are
+coupled only through the unilateral contact. Everything except the contact is linear, and the
+stiffness does not depend on the load, so each body is condensed once onto the z-displacement of
+its contact face: a dense compliance matrix over a few hundred nodal values.
+
+Nodal values: NGSolve's high-order H1 basis is hierarchical, so the contact face is described by
+the nodal values of the trace at the element vertices plus ``order - 1`` Gauss-Lobatto points per
+facet; ``T`` maps the trace dofs to these values (square, invertible).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+#: Boundary names of the meshes built here.
+IFACE, MBOTTOM, WTOP, AXIS, OUTER = "iface", "mbottom", "wtop", "axis", "outer"
+MEMBRANE, WALL = "membrane", "wall"
+
+#: Offset (relative to the facet size) at which the trace of a body is sampled just inside its
+#: region, so that a point on the shared face is located in that body's element.
+_INSIDE = 1e-9
+
+
+def lame(E_mpa: float, nu: float) -> tuple[float, float]:
+    """(mu, lambda) in MPa from Young's modulus and Poisson ratio."""
+    mu = E_mpa / (2.0 * (1.0 + nu))
+    lam = E_mpa * nu / ((1.0 + nu) * (1.0 - 2.0 * nu))
+    return mu, lam
+
+
+def lame_from_bulk(mu_mpa: float, K_mpa: float) -> tuple[float, float]:
+    """(mu, lambda) in MPa from shear and bulk moduli (3-D): lambda = K - 2 mu / 3."""
+    return mu_mpa, K_mpa - 2.0 * mu_mpa / 3.0
+
+
+def build_layers_mesh(R_nm: float, h_below_nm: float, h_above_nm: float, h_contact_nm: float,
+                      *, refine_to_nm: float | None = None, h_below_body_nm: float | None = None,
+                      maxh_nm: float | None = None, grading: float = 0.3):
+    """Netgen mesh of the two flat layers, ``h_contact_nm`` on the contact face, graded away.
+
+    Parameters
+    ----------
+    R_nm : outer radius of both layers.
+    h_below_nm : thickness of the lower layer (the membrane, region "membrane"); 0 for none.
+    h_above_nm : thickness of the upper layer (the wall, region "wall").
+    h_contact_nm : element size on the contact face z = 0.
+    refine_to_nm : refine the contact face only on 0 <= r <= refine_to_nm (a mesh vertex is put
+        there); None refines the whole face.
+    h_below_body_nm : element size inside the lower layer (default 2 h_contact).
+    maxh_nm : largest element (default max(R, h_above) / 5).
+    grading : netgen grading (smaller = slower growth away from the refined face).
+
+    Boundaries: "iface" (z = 0), "mbottom" (z = -h_below), "wtop" (z = h_above), "axis" (r = 0),
+    "outer" (r = R).
+    """
+    from netgen.occ import X, Y, Glue, OCCGeometry, Rectangle
+    from ngsolve import Mesh
+
+    if not (R_nm > 0 and h_above_nm > 0 and h_below_nm >= 0 and h_contact_nm > 0):
+        raise ValueError(f"bad layer geometry: R={R_nm}, h_below={h_below_nm}, "
+                         f"h_above={h_above_nm}, h_contact={h_contact_nm} (nm, must be > 0)")
+    if refine_to_nm is not None and not 0 < refine_to_nm < R_nm:
+        raise ValueError(f"refine_to_nm={refine_to_nm} must lie inside (0, R={R_nm})")
+    cuts = [0.0, R_nm] if refine_to_nm is None else [0.0, refine_to_nm, R_nm]
+    faces = []
+    for k, (r0, r1) in enumerate(zip(cuts[:-1], cuts[1:], strict=True)):
+        fine = k == 0
+        layers = [(WALL, 0.0, h_above_nm, WTOP)]
+        if h_below_nm > 0:
+            layers.append((MEMBRANE, -h_below_nm, 0.0, MBOTTOM))
+        for region, z0, z1, far in layers:
+            face = Rectangle(r1 - r0, z1 - z0).Face().Move((r0, z0, 0))
+            face.faces.name = region
+            contact_edge = face.edges.Min(Y) if region == WALL else face.edges.Max(Y)
+            far_edge = face.edges.Max(Y) if region == WALL else face.edges.Min(Y)
+            contact_edge.name = IFACE
+            far_edge.name = far
+            if r0 == 0.0:
+                face.edges.Min(X).name = AXIS
+            if r1 == R_nm:
+                face.edges.Max(X).name = OUTER
+            if fine:
+                contact_edge.maxh = h_contact_nm
+            if region == MEMBRANE:
+                face.faces.maxh = h_below_body_nm or 2.0 * h_contact_nm
+            faces.append(face)
+    shape = Glue(faces)
+    geo = OCCGeometry(shape, dim=2)
+    maxh = maxh_nm or max(R_nm, h_above_nm) / 5.0
+    return Mesh(geo.GenerateMesh(maxh=maxh, grading=grading))
+
+
+def gauss_lobatto_interior(order: int) -> np.ndarray:
+    """Interior Gauss-Lobatto points on [0, 1] for polynomial degree ``order`` (order-1 points)."""
+    if order < 1:
+        raise ValueError(f"element order {order} must be >= 1")
+    if order == 1:
+        return np.zeros(0)
+    # Interior GLL points are the roots of P'_order on [-1, 1].
+    coef = np.polynomial.legendre.Legendre.basis(order).deriv()
+    x = np.sort(coef.roots().real)
+    return 0.5 * (x + 1.0)
+
+
+@dataclass(frozen=True)
+class FaceNodes:
+    """Nodal points of a straight face z = const (vertices + interior GLL points per facet).
+
+    Attributes
+    ----------
+    r_nm : radii of all nodes, increasing.
+    facet_nodes : (n_facets, order + 1) indices into ``r_nm``, corners first and last.
+    facet_weights : (n_facets, order + 1) integrals int_facet phi_j 2 pi r dr of the nodal
+        Lagrange basis, nm^2 (so that a pressure p gives nodal forces p * weights).
+    facet_area_nm2 : int_facet 2 pi r dr.
+    """
+
+    r_nm: np.ndarray
+    facet_nodes: np.ndarray
+    facet_weights: np.ndarray
+    facet_area_nm2: np.ndarray
+
+    @property
+    def facet_centre_nm(self) -> np.ndarray:
+        return 0.5 * (self.r_nm[self.facet_nodes[:, 0]] + self.r_nm[self.facet_nodes[:, -1]])
+
+    @property
+    def facet_edges_nm(self) -> np.ndarray:
+        """(n_facets, 2) radii of the facet ends."""
+        return np.stack([self.r_nm[self.facet_nodes[:, 0]], self.r_nm[self.facet_nodes[:, -1]]], 1)
+
+
+def face_nodes(mesh, boundary: str, order: int) -> FaceNodes:
+    """Nodal points and facet integration weights of the straight boundary ``boundary``."""
+    verts = set()
+    for el in mesh.Boundaries(boundary).Elements():
+        verts.update(v.nr for v in el.vertices)
+    if not verts:
+        raise ValueError(f"mesh has no boundary named {boundary!r}")
+    rv = np.unique(np.array([_vertex_r(mesh, k) for k in verts]))
+    n_f = rv.size - 1
+    xi = gauss_lobatto_interior(order)
+    r_all = [rv]
+    nodes = np.empty((n_f, order + 1), dtype=int)
+    nodes[:, 0] = np.arange(n_f)
+    nodes[:, -1] = np.arange(1, n_f + 1)
+    for j, x in enumerate(xi):
+        r_all.append(rv[:-1] + x * np.diff(rv))
+        nodes[:, j + 1] = rv.size + j * n_f + np.arange(n_f)
+    r_flat = np.concatenate(r_all)
+    order_idx = np.argsort(r_flat, kind="stable")
+    rank = np.empty_like(order_idx)
+    rank[order_idx] = np.arange(order_idx.size)
+    nodes = rank[nodes]
+    r_sorted = r_flat[order_idx]
+    weights, area = _facet_weights(r_sorted[nodes[:, 0]], r_sorted[nodes[:, -1]], order)
+    return FaceNodes(r_nm=r_sorted, facet_nodes=nodes, facet_weights=weights,
+                     facet_area_nm2=area)
+
+
+def _vertex_r(mesh, k: int) -> float:
+    return float(mesh.vertices[k].point[0])
+
+
+def _facet_weights(ra: np.ndarray, rb: np.ndarray, order: int) -> tuple[np.ndarray, np.ndarray]:
+    """int_facet phi_j 2 pi r dr for the Lagrange basis on [corner, GLL interior..., corner]."""
+    xs = np.concatenate([[0.0], gauss_lobatto_interior(order), [1.0]])
+    gx, gw = np.polynomial.legendre.leggauss(order + 2)
+    gx = 0.5 * (gx + 1.0)
+    gw = 0.5 * gw
+    # Lagrange basis on the reference facet at the quadrature points.
+    phi = np.ones((xs.size, gx.size))
+    for j in range(xs.size):
+        for m in range(xs.size):
+            if m != j:
+                phi[j] *= (gx - xs[m]) / (xs[j] - xs[m])
+    h = (rb - ra)[:, None]
+    r_q = ra[:, None] + h * gx[None, :]
+    weights = np.einsum("jq,fq->fj", phi * gw[None, :], 2 * np.pi * r_q) * h
+    area = np.pi * (rb ** 2 - ra ** 2)
+    return weights, area
+
+
+@dataclass(frozen=True)
+class CondensedBody:
+    """One elastic body condensed onto the z-displacement nodal values of its contact face.
+
+    ``v_face = compliance @ F_face + load_map @ v_prescribed`` where ``F_face`` are the nodal
+    z-forces applied to the face (pN, +z) and ``v_prescribed`` the nodal z-displacements of the
+    Dirichlet face ``prescribed`` (nm); both faces in the node order of their :class:`FaceNodes`.
+    """
+
+    compliance_nm_per_pn: np.ndarray
+    load_map: np.ndarray | None
+    n_dofs: int
+    n_face_dofs: int
+    info: dict[str, Any] = field(default_factory=dict)
+
+
+def condense_body(mesh, region: str, mu_mpa: float, lam_mpa: float, order: int,
+                  face: FaceNodes, face_z_nm: float, *, dirichlet_r: str, dirichlet_z: str,
+                  prescribed: FaceNodes | None = None, prescribed_boundary: str | None = None,
+                  prescribed_z_nm: float = 0.0) -> CondensedBody:
+    """Assemble axisymmetric linear elasticity on ``region`` and condense onto the contact face.
+
+    Weak form (SPEC section 5): int [2 mu eps:eps + lambda (tr eps)^2] 2 pi r dr dz with
+    eps = (du_r/dr, u_r/r, du_z/dz, (du_r/dz + du_z/dr)/2) in (r, theta, z); forces in pN.
+    ``dirichlet_r`` / ``dirichlet_z``: boundaries ("a|b") where u_r / u_z are held; u_z on
+    ``prescribed_boundary`` is the prescribed (non-homogeneous) one, every other held value 0.
+    """
+    import ngsolve as ng
+
+    t0 = time.perf_counter()
+    Vr = ng.Compress(ng.H1(mesh, order=order, definedon=region, dirichlet=dirichlet_r))
+    Vz = ng.Compress(ng.H1(mesh, order=order, definedon=region, dirichlet=dirichlet_z))
+    X = ng.FESpace([Vr, Vz])
+    (ur, uz), (vr, vz) = X.TnT()
+    r = ng.x
+
+    def strain(a_r, a_z):
+        return (ng.grad(a_r)[0], a_r / r, ng.grad(a_z)[1],
+                0.5 * (ng.grad(a_r)[1] + ng.grad(a_z)[0]))
+
+    e_u, e_v = strain(ur, uz), strain(vr, vz)
+    tr_u, tr_v = e_u[0] + e_u[1] + e_u[2], e_v[0] + e_v[1] + e_v[2]
+    energy = (2 * mu_mpa * (e_u[0] * e_v[0] + e_u[1] * e_v[1] + e_u[2] * e_v[2]
+                            + 2 * e_u[3] * e_v[3]) + lam_mpa * tr_u * tr_v)
+    a = ng.BilinearForm(X, symmetric=False)
+    a += energy * 2 * np.pi * r * ng.dx(definedon=mesh.Materials(region),
+                                        bonus_intorder=1)
+    a.Assemble()
+    rows, cols, vals = a.mat.COO()
+    K = sp.csr_matrix((np.asarray(vals), (np.asarray(rows), np.asarray(cols))),
+                      shape=(X.ndof, X.ndof))
+    t_asm = time.perf_counter() - t0
+
+    offset = Vr.ndof
+    free = np.nonzero(np.asarray(list(X.FreeDofs())))[0]
+    iface_dofs = _face_dofs(Vz, mesh, IFACE) + offset
+    T_face = _trace_map(mesh, Vz, _face_dofs(Vz, mesh, IFACE), face, face_z_nm, region)
+    pos = np.full(X.ndof, -1)
+    pos[free] = np.arange(free.size)
+    if np.any(pos[iface_dofs] < 0):
+        raise ValueError(f"contact-face dofs of {region!r} are held by a Dirichlet condition")
+    K_FF = K[free][:, free].tocsc()
+    t1 = time.perf_counter()
+    lu = spla.splu(K_FF, permc_spec="COLAMD")
+    E = np.zeros((free.size, iface_dofs.size))
+    E[pos[iface_dofs], np.arange(iface_dofs.size)] = 1.0
+    Xs = lu.solve(E)
+    C_dof = Xs[pos[iface_dofs], :]
+    C_dof = 0.5 * (C_dof + C_dof.T)
+    # v = T u and work F.v = lambda.u  ->  lambda = T^T F  ->  v = T C T^T F.
+    compliance = T_face @ C_dof @ T_face.T
+    load_map = None
+    if prescribed is not None:
+        d_dofs_local = _face_dofs(Vz, mesh, prescribed_boundary)
+        T_d = _trace_map(mesh, Vz, d_dofs_local, prescribed, prescribed_z_nm, region)
+        K_FD = K[free][:, d_dofs_local + offset]
+        # u_I = -[K_FF^-1]_{I,:} K_FD u_D = -Xs^T K_FD u_D (K_FF symmetric).
+        G = -(K_FD.T @ Xs).T
+        load_map = T_face @ G @ np.linalg.inv(T_d)
+    t_cond = time.perf_counter() - t1
+    return CondensedBody(compliance_nm_per_pn=compliance, load_map=load_map, n_dofs=int(
+        free.size), n_face_dofs=int(iface_dofs.size),
+        info={"t_assemble_s": t_asm, "t_condense_s": t_cond})
+
+
+def _face_dofs(V, mesh, boundary: str) -> np.ndarray:
+    dofs = np.nonzero(np.asarray(list(V.GetDofs(mesh.Boundaries(boundary)))))[0]
+    if dofs.size == 0:
+        raise ValueError(f"no dofs on boundary {boundary!r}")
+    return dofs
+
+
+def _trace_map(mesh, V, dofs: np.ndarray, face: FaceNodes, z_nm: float, region: str) -> np.ndarray:
+    """T[i, k] = value at face node i of the basis function of dof ``dofs[k]`` (square)."""
+    import ngsolve as ng
+
+    if dofs.size != face.r_nm.size:
+        raise RuntimeError(f"{dofs.size} trace dofs but {face.r_nm.size} face nodes on "
+                           f"{region!r}: the face is not a straight, conforming line")
+    h = np.min(np.diff(face.r_nm))
+    probe = _INSIDE * h * (1.0 if region == WALL else -1.0)
+    r = np.clip(face.r_nm, _INSIDE * h, face.r_nm[-1] - _INSIDE * h)
+    pts = mesh(r, np.full_like(r, z_nm + probe))
+    gf = ng.GridFunction(V)
+    T = np.empty((r.size, dofs.size))
+    vec = gf.vec.FV().NumPy()
+    for k, dof in enumerate(dofs):
+        vec[:] = 0.0
+        vec[dof] = 1.0
+        T[:, k] = gf(pts).ravel()
+    return T
