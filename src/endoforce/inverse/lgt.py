@@ -107,7 +107,7 @@ def net_force_fraction(r_nm: np.ndarray, f_mpa: np.ndarray) -> float:
 
 @dataclass(frozen=True)
 class LGTProfile:
-    """LGT growth profile: g normalised to [0, 1], the height it came from and the net-force flag."""
+    """LGT growth profile: g normalised to [0, 1], the height h and the net-force flag."""
 
     r_nm: np.ndarray
     g: np.ndarray
@@ -166,7 +166,7 @@ def uniform_disk_height(r_nm: np.ndarray, radius_nm: float) -> np.ndarray:
 
 
 def gaussian_pair_height(r_nm: np.ndarray, s_nm: float) -> np.ndarray:
-    """integral exp(-r'^2 / 2 s^2) / |r - r'| d^2 r' = 2 pi s sqrt(pi/2) exp(-x) I0(x), x = r^2/4s^2.
+    """integral exp(-r'^2/2s^2) / |r - r'| d^2 r' = 2 pi s sqrt(pi/2) exp(-x) I0(x), x = r^2/4s^2.
 
     From f~(k) = s^2 exp(-k^2 s^2 / 2) and integral_0^inf exp(-a k^2) J0(bk) dk
     = (1/2) sqrt(pi/a) exp(-b^2/8a) I0(b^2/8a).

@@ -1,0 +1,51 @@
+"""Figures of an inversion (the paper's Figs. 7-9): g(R), and f_sim against f_target."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+if TYPE_CHECKING:
+    from endoforce.inverse import InversionResult
+
+
+def plot_growth_profile(result: InversionResult) -> plt.Figure:
+    """g against the reference radius R, with the hole radius (g = 0.5) marked."""
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    ax.plot(result.r_nm, result.g, color="C0")
+    ax.axvline(result.hole_radius_nm, color="0.5", ls="--", lw=0.8,
+               label=f"g = 0.5 at R = {result.hole_radius_nm:.1f} nm "
+                     f"(x = {result.hole_radius_spatial_nm:.1f} nm)")
+    ax.set_xlabel("reference radius R (nm)")
+    ax.set_ylabel("normalised growth g")
+    ax.set_title(f"growth profile ({result.method}, mu_A = {result.mu_A_mpa * 1e3:.0f} kPa)")
+    ax.legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    return fig
+
+
+def plot_force_fit(result: InversionResult) -> plt.Figure:
+    """Simulated against required force on the membrane (spatial frame), normalised if linear."""
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    f_t, f_s, f_r = result.f_target_mpa, result.f_sim_mpa, result.f_sim_ref_mpa
+    unit = "MPa"
+    if result.normalised:
+        f_t = f_t / np.max(np.abs(f_t))
+        f_s = f_s / max(np.max(np.abs(f_s)), 1e-300)
+        f_r = f_r / max(np.max(np.abs(f_r)), 1e-300)
+        unit = "normalised"
+    ax.plot(result.r_nm, f_t, color="k", label="required f_A")
+    ax.plot(result.r_nm, f_s, color="C3", label=f"simulated, spatial (E_A = {result.E_A:.3f})")
+    ax.plot(result.r_nm, f_r, color="C3", ls=":",
+            label=f"simulated at reference R (E_A = {result.E_A_reference:.3f})")
+    ax.axhline(0.0, color="0.7", lw=0.6)
+    ax.set_xlabel("r (nm)")
+    ax.set_ylabel(f"force density ({unit})")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig

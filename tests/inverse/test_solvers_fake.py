@@ -1,0 +1,91 @@
+"""The inversion algorithms on cheap forward models with the ForwardModel interface (no FE)."""
+
+import numpy as np
+import pytest
+
+from endoforce.inverse import (
+    GaussNewtonOptions,
+    GrowthBasis,
+    InversionOptions,
+    fit_error,
+    invert,
+    tanh_profile,
+    write_inversion_outputs,
+)
+from endoforce.params import Params
+
+from .fakes import SmoothingForward
+
+R = np.linspace(0.0, 100.0, 201)
+BASIS = GrowthBasis.uniform(100.0, 16)
+
+
+def _synthetic(beta=0.0):
+    model = SmoothingForward(R, BASIS, beta=beta)
+    c_true = 3.0 * BASIS.project_nonnegative(R, tanh_profile(R, 48.0, 0.12))
+    f_target = model.solve_coeffs(c_true).f_sim_mpa
+    model.solves = 0
+    return model, c_true, f_target
+
+
+@pytest.mark.parametrize("beta", [0.0, 0.5])
+def test_gauss_newton_recovers_a_known_growth_profile(beta):
+    model, c_true, f_target = _synthetic(beta)
+    res = invert(R, f_target, Params(), "gauss-newton", forward=model,
+                 options=InversionOptions(start="tanh"))
+    assert res.E_A < 0.01
+    g_true = BASIS.evaluate(c_true, R) / BASIS.evaluate(c_true, R).max()
+    assert res.hole_radius_nm == pytest.approx(48.0, abs=1.0)
+    assert np.max(np.abs(res.g - g_true)) < 0.05
+    assert res.reachable is True
+    assert res.forward_solves == model.solves
+    assert res.history[-1] < 0.1 * res.history[0]
+
+
+def test_gauss_newton_keeps_growth_non_negative():
+    # a target that "wants" shrinkage (negative q) in the centre: bounds must hold
+    model, _, f_target = _synthetic()
+    f_target = f_target - 0.05 * np.exp(-R**2 / 200.0)
+    res = invert(R, f_target, Params(), "gauss-newton", forward=model,
+                 options=InversionOptions(start="tanh"))
+    assert np.all(np.asarray(res.info["coeffs"]) >= 0.0)
+    assert res.g.min() >= 0.0
+
+
+def test_paper_iteration_lowers_the_misfit_from_tanh():
+    model, _, f_target = _synthetic()
+    res = invert(R, f_target, Params(), "paper", forward=model,
+                 options=InversionOptions(start="tanh", n_corrections=3, step=0.5))
+    assert len(res.history) == 4
+    assert res.history[-1] < res.history[0]
+    assert res.forward_solves == 1 + 2 * 3 + 1  # start, two signs per correction, regrowth
+    assert res.E_A == pytest.approx(min(res.history), rel=1e-12)
+
+
+def test_linear_mode_compares_normalised_forces():
+    model, _, f_target = _synthetic()
+    res = invert(R, 0.01 * f_target, Params(), "paper", linear=True, forward=model,
+                 options=InversionOptions(n_corrections=2))
+    assert res.normalised and res.reachable is None
+    assert res.E_A == pytest.approx(fit_error(R, res.f_sim_mpa, 0.01 * f_target, True))
+
+
+def test_gauss_newton_beats_paper_on_the_same_target():
+    model, _, f_target = _synthetic(beta=0.5)
+    paper = invert(R, f_target, Params(), "paper", forward=model,
+                   options=InversionOptions(start="tanh", step=0.5))
+    gn = invert(R, f_target, Params(), "gauss-newton", forward=model,
+                options=InversionOptions(start="tanh",
+                                         gauss_newton=GaussNewtonOptions(max_iterations=15)))
+    assert gn.E_A < paper.E_A
+
+
+def test_outputs_have_the_spec_columns(tmp_path):
+    model, _, f_target = _synthetic()
+    res = invert(R, f_target, Params(), "gauss-newton", forward=model)
+    paths = write_inversion_outputs(res, tmp_path)
+    header = (tmp_path / "growth_profile.csv").read_text().splitlines()[0]
+    assert header == "r_nm,g,f_target_mpa,f_sim_mpa"
+    assert all(p.exists() for p in paths)
+    assert {"E_A", "hole_radius_nm", "hole_radius_spatial_nm", "mu_A_mpa", "iterations",
+            "wall_time_s"} <= set(res.summary())
