@@ -147,6 +147,7 @@ def compute_forces(params: Params, *, shape: Shape | None = None,
                    r_nm: np.ndarray | None = None,
                    membrane_form: MembraneForm = "full",
                    include_membrane: bool = True, include_coat: bool = True,
+                   membrane_shape: Shape | None = None,
                    wall_options: dict[str, Any] | None = None) -> ForceBalance:
     """The whole forces stage: profile -> f_M, f_CGP, f_W -> f_A, R_W, F_A (SPEC 2-6).
 
@@ -161,6 +162,9 @@ def compute_forces(params: Params, *, shape: Shape | None = None,
     membrane_form : "full" shape equation (default) or the paper's eq. 2 ("paper").
     include_membrane, include_coat : switch f_M and f_CGP off (the paper's spring-bed
         figures exclude both).
+    membrane_shape : shape used for f_M and f_CGP only (e.g. the psi(s) polynomial of SPEC
+        section 3's alternative); default the same shape as the wall.
+    wall_options : keyword options of the wall solver (mesh size, order, ...).
     """
     t0 = time.perf_counter()
     if shape is None:
@@ -175,8 +179,9 @@ def compute_forces(params: Params, *, shape: Shape | None = None,
     r_nm = np.asarray(r_nm, dtype=float)
     wall_result = solve_wall(wall, shape, params, r_nm, wall_options)
     zeros = np.zeros_like(r_nm)
-    f_M = helfrich_force(shape, params, r_nm, form=membrane_form) if include_membrane else zeros
-    f_CGP = coat_force(shape, params, r_nm) if include_coat else zeros
+    m_shape = shape if membrane_shape is None else membrane_shape
+    f_M = helfrich_force(m_shape, params, r_nm, form=membrane_form) if include_membrane else zeros
+    f_CGP = coat_force(m_shape, params, r_nm) if include_coat else zeros
     f_A = -(params.P0 + wall_result.f_W_mpa + f_M + f_CGP)
     numbers = balance_numbers(r_nm, f_A)
     A_nm = getattr(shape, "A_nm", params.A)

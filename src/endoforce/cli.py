@@ -1,0 +1,217 @@
+"""Command-line interface (SPEC section 10): thin: parse, call the API, write files. No physics."""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+import traceback
+from enum import Enum
+from pathlib import Path
+from typing import Annotated, Any
+
+import numpy as np
+import typer
+from rich.console import Console
+
+from endoforce.params import ParameterError, Params, describe
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode="rich",
+                  pretty_exceptions_enable=False,
+                  help="endoforce: the actin force and growth profile of yeast endocytosis "
+                       "(Tweten, Bayly & Carlsson, Phys. Rev. E 95, 052414, 2017). "
+                       "Units: nm, MPa (= pN/nm^2), pN, pN*nm.")
+console = Console(stderr=True)
+
+
+@app.callback()
+def _root() -> None:
+    """endoforce: required actin force and actin growth profile in yeast endocytosis."""
+
+_PARAM_HELP = ("Override a parameter, NAME=VALUE in canonical units (nm, MPa, pN*nm, pN/nm) or "
+               "with a unit suffix (e.g. P0=1.0, E_W=55, kappa_CGP=285kBT, sigma=1e-4N/m). "
+               "Repeatable. Names: " + ", ".join(f"{n} [{u}]" for n, u, _, _ in describe()))
+
+SetOpt = Annotated[list[str] | None, typer.Option("--set", "-s", help=_PARAM_HELP)]
+ParamsFileOpt = Annotated[Path | None, typer.Option(
+    "--params-file", help="TOML file with a [params] table of overrides (applied before --set).")]
+OutOpt = Annotated[Path, typer.Option("--out", "-o", help="Output directory (created).")]
+
+
+class WallChoice(str, Enum):
+    continuum = "continuum"
+    spring = "spring"
+
+
+class MembraneFormChoice(str, Enum):
+    full = "full"
+    paper = "paper"
+
+
+class FMSource(str, Enum):
+    gaussian = "gaussian"
+    polynomial = "polynomial"
+
+
+class InvertMethod(str, Enum):
+    gauss_newton = "gauss-newton"
+    paper = "paper"
+
+
+class UserError(Exception):
+    """An error caused by the input; printed without a traceback, exit code 2."""
+
+
+def _fail(message: str, code: int = 2) -> None:
+    console.print(f"[bold red]error:[/] {message}")
+    raise typer.Exit(code)
+
+
+def _run_guarded(fn, *args, **kwargs):
+    """Run an API call; input errors become a clear message and exit 2, solver failures exit 3."""
+    from endoforce.profile import ProfileError
+
+    try:
+        return fn(*args, **kwargs)
+    except (ParameterError, ProfileError, UserError, FileNotFoundError) as exc:
+        _fail(str(exc))
+    except ValueError as exc:
+        _fail(str(exc))
+    except typer.Exit:
+        raise
+    except Exception as exc:  # solver failures (incl. NGSolve's NgException) and bugs
+        console.print(f"[dim]{traceback.format_exc()}[/]")
+        _fail(f"solver failed: {type(exc).__name__}: {exc}", code=3)
+
+
+def load_params(set_: list[str] | None, params_file: Path | None) -> Params:
+    params = Params()
+    if params_file is not None:
+        params = Params.from_toml(params_file).with_overrides(set_ or [])
+    elif set_:
+        params = params.with_overrides(set_)
+    return params
+
+
+def _write_json(path: Path, data: dict[str, Any]) -> Path:
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(data, indent=2, sort_keys=True, default=_json_default))
+    tmp.replace(path)
+    return path
+
+
+def _json_default(obj: Any) -> Any:
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, Path):
+        return str(obj)
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def _forces_stage(params: Params, out: Path, wall: str, profiles: list[Path] | None,
+                  selection: str | None, voxel_nm: float | None, membrane_form: str,
+                  fm_source: str, poly_fit_max_nm: float, figures: bool = True,
+                  wall_options: dict[str, Any] | None = None):
+    """Forces pipeline + its files; returns (ForceBalance, summary dict)."""
+    from endoforce import balance as bal
+    from endoforce import plots
+    from endoforce.profile import (PsiPolynomialShape, fit_psi_polynomial,
+                                   mean_profile_from_files)
+    from endoforce.shape import GaussianShape
+
+    mean = None
+    if profiles:
+        console.log(f"reading {len(profiles)} profile file(s), selection={selection or 'all'}")
+        mean = mean_profile_from_files(profiles, selection=selection, voxel_nm=voxel_nm,
+                                       skip_unusable=True)
+        params = params.replace(A=mean.A_nm, beta=mean.beta_per_nm2)
+        console.log(f"mean profile: A={mean.A_nm:.3f} nm, beta={mean.beta_per_nm2:.4e} nm^-2 "
+                    f"({len(mean.halves)} halves, fit rms {mean.fit_rms_nm:.3f} nm)")
+    shape = GaussianShape.from_params(params)
+    membrane_shape = None
+    if fm_source == "polynomial":
+        rr = mean.r_nm if mean is not None else np.linspace(0, poly_fit_max_nm, 200)
+        ww = (mean.w_nm - mean.B_nm) if mean is not None else shape(rr)
+        poly = fit_psi_polynomial(rr, ww, r_fit_max_nm=poly_fit_max_nm)
+        membrane_shape = PsiPolynomialShape(poly, shape, float(ww[0]))
+    console.log(f"forces: {wall} wall, f_M form {membrane_form}, f_M from {fm_source}")
+    t0 = time.perf_counter()
+    try:
+        result = bal.compute_forces(params, shape=shape, wall=wall, membrane_form=membrane_form,
+                                    membrane_shape=membrane_shape, wall_options=wall_options)
+    except ModuleNotFoundError as exc:
+        if "continuum" in str(exc):
+            raise UserError("the continuum wall model is not installed in this build; "
+                            "use --wall spring") from exc
+        raise
+    out.mkdir(parents=True, exist_ok=True)
+    bal.write_forces_csv(result, out / "forces.csv")
+    summary = result.summary()
+    summary["wall_time_s"] = time.perf_counter() - t0
+    if mean is not None:
+        summary["profiles"] = [str(p) for p in profiles]
+        summary["selection"] = selection or "all"
+    _write_json(out / "summary.json", summary)
+    console.log(f"F_A = {result.F_A_pN:.0f} pN, R_W = {result.R_W_nm:.2f} nm, "
+                f"net residual {result.net_force_residual:.2e}, delta {result.delta_nm:.3f} nm")
+    if figures:
+        plots.save(plots.profile_figure(shape, mean), out / "profile.png")
+        plots.save(plots.coat_figure(result), out / "coat_force.png")
+        others = []
+        if wall == "continuum":
+            spring = bal.compute_forces(params, shape=shape, wall="spring",
+                                        membrane_form=membrane_form,
+                                        membrane_shape=membrane_shape)
+            others.append(("$f_A$ spring bed", spring))
+        no_coat = bal.compute_forces(params, shape=shape, wall="spring" if wall == "spring"
+                                     else wall, membrane_form=membrane_form,
+                                     membrane_shape=membrane_shape, include_coat=False,
+                                     wall_options=wall_options)
+        plots.save(plots.forces_figure(result, others, no_coat), out / "forces.png")
+    return result, summary
+
+
+@app.command()
+def forces(
+    out: OutOpt = Path("endoforce-out"),
+    wall: Annotated[WallChoice, typer.Option(
+        help="Cell-wall model: continuum (FE contact, SPEC 5) or spring (spring bed).")] =
+        WallChoice.continuum,
+    profiles: Annotated[list[Path] | None, typer.Option(
+        "--profiles", help="Traced profile file(s): .csv (x_nm,z_nm[,profile_id]), .txt "
+                           "model2point (needs --voxel-nm) or .mod. Default: the built-in "
+                           "mean profile (A, beta).")] = None,
+    selection: Annotated[str | None, typer.Option(
+        help="Named selection of halves: all, outlier_rejection, symmetric_selection.")] = None,
+    voxel_nm: Annotated[float | None, typer.Option(
+        help="Voxel size in nm for IMOD coordinates.")] = None,
+    membrane_form: Annotated[MembraneFormChoice, typer.Option(
+        help="f_M: full shape equation, or the paper's eq. 2 without the Gaussian-curvature "
+             "term.")] = MembraneFormChoice.full,
+    fm_from: Annotated[FMSource, typer.Option(
+        help="Shape for f_M and f_CGP: the Gaussian fit (exact derivatives) or the odd psi(s) "
+             "polynomial (SPEC 3's alternative).")] = FMSource.gaussian,
+    poly_fit_max_nm: Annotated[float, typer.Option(
+        help="Fit range of the psi(s) polynomial, nm.")] = 46.0,
+    set_: SetOpt = None,
+    params_file: ParamsFileOpt = None,
+) -> None:
+    """Required actin force f_A(r), R_W and F_A from the membrane profile (SPEC 2-6).
+
+    Writes summary.json, forces.csv (r_nm, f_A_mpa, f_W_mpa, f_M_mpa, f_CGP_mpa, P0_mpa) and
+    figures into --out.
+    """
+    params = _run_guarded(load_params, set_, params_file)
+    _run_guarded(_forces_stage, params, out, wall.value, profiles, selection, voxel_nm,
+                 membrane_form.value, fm_from.value, poly_fit_max_nm)
+    console.print(f"[green]wrote[/] {out}/summary.json, forces.csv, *.png")
+
+
+def main() -> None:  # pragma: no cover - console-script entry
+    app()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(app())

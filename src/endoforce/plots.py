@@ -1,0 +1,93 @@
+"""Figures from result objects (never the reverse): each function returns a matplotlib Figure.
+
+Forces figures follow the paper: Fig. 2c (mean profile and fits), Fig. 3 (coat force profiles),
+Fig. 6 (force balance). Figures of the growth model live with it (endoforce.actin, inverse).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from endoforce.balance import ForceBalance  # noqa: E402
+from endoforce.membrane import coat_force  # noqa: E402
+from endoforce.params import CGP_VARIANTS, Params  # noqa: E402
+from endoforce.profile import MeanProfile, fit_psi_polynomial  # noqa: E402
+from endoforce.shape import GaussianShape  # noqa: E402
+
+
+def profile_figure(shape: GaussianShape, mean: MeanProfile | None = None,
+                   r_fit_max_nm: float = 46.0) -> Figure:
+    """Mean profile, its Gaussian fit and the psi(s) polynomial back-transform (Fig. 2c)."""
+    fig, ax = plt.subplots(figsize=(5.5, 3.6), constrained_layout=True)
+    r = np.linspace(0, 80, 400)
+    if mean is not None:
+        for h in mean.halves:
+            ax.plot(h.r_nm, h.w_nm, color="0.8", lw=0.7)
+        ax.plot(mean.r_nm, mean.w_nm - mean.B_nm, "k", lw=2, label="mean profile (B removed)")
+    ax.plot(r, shape(r), "C0--", lw=1.5,
+            label=f"Gaussian A={shape.A_nm:.2f} nm, beta={shape.beta_per_nm2:.2e} nm$^{{-2}}$")
+    rr = mean.r_nm if mean is not None else r[r <= r_fit_max_nm]
+    ww = (mean.w_nm - mean.B_nm) if mean is not None else shape(rr)
+    poly = fit_psi_polynomial(rr, ww, r_fit_max_nm=r_fit_max_nm)
+    _, r_b, w_b = poly.back_transform()
+    ax.plot(r_b, w_b + ww[0], "C3:", lw=1.5, label=r"odd $\psi(s)$ polynomial")
+    ax.set(xlabel="r (nm)", ylabel="w (nm)", title="Membrane profile")
+    ax.legend(fontsize=7)
+    return fig
+
+
+def coat_figure(balance: ForceBalance) -> Figure:
+    """f_CGP(r) of every coat variant on the balance's profile (Fig. 3)."""
+    fig, ax = plt.subplots(figsize=(5.5, 3.6), constrained_layout=True)
+    r = balance.r_nm[1:]
+    for variant in CGP_VARIANTS:
+        p = balance.params.replace(cgp_variant=variant)
+        ax.plot(r, coat_force(balance.shape, p, r), label=variant)
+    ax.axhline(0, color="0.6", lw=0.6)
+    ax.set(xlabel="r (nm)", ylabel=r"$f_{CGP}$ (MPa)", title="Coat force density")
+    ax.legend(fontsize=8)
+    return fig
+
+
+def forces_figure(balance: ForceBalance, others: Sequence[tuple[str, ForceBalance]] = (),
+                  no_coat: ForceBalance | None = None) -> Figure:
+    """Force balance like the paper's Fig. 6: -(P0+f_W), -(P0+f_W+f_M), f_A with and without the
+    coat, and any other balances (e.g. the spring bed) for comparison."""
+    fig, ax = plt.subplots(figsize=(6.0, 4.0), constrained_layout=True)
+    r, P0 = balance.r_nm, balance.P0_mpa
+    ax.plot(r, -(P0 + balance.f_W_mpa), "C0", label=r"$-(P_0+f_W)$")
+    ax.plot(r, -(P0 + balance.f_W_mpa + balance.f_M_mpa), "C1",
+            label=r"$-(P_0+f_W+f_M)$")
+    ax.plot(r, balance.f_A_mpa, "k", lw=2, label=r"$f_A$ (with coat)")
+    if no_coat is not None:
+        ax.plot(no_coat.r_nm, no_coat.f_A_mpa, "k--", lw=1, label=r"$f_A$ without coat")
+    for label, other in others:
+        ax.plot(other.r_nm, other.f_A_mpa, ":", lw=1.5, label=label)
+    ax.axhline(0, color="0.6", lw=0.6)
+    ax.axvline(balance.R_W_nm, color="0.5", ls="--", lw=0.8)
+    ax.text(balance.R_W_nm, ax.get_ylim()[1] * 0.9,
+            f" $R_W$={balance.R_W_nm:.1f} nm\n $F_A$={balance.F_A_pN:.0f} pN", fontsize=8)
+    ax.set(xlabel="r (nm)", ylabel="force density (MPa)",
+           title=f"Required actin force ({balance.wall.model} wall)")
+    ax.legend(fontsize=7, loc="lower right")
+    return fig
+
+
+def save(fig: Figure, path: str | Path, dpi: int = 150) -> Path:
+    """Write ``fig`` as PNG and close it."""
+    path = Path(path)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
+def default_shape(params: Params) -> GaussianShape:
+    return GaussianShape.from_params(params)

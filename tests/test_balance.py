@@ -1,0 +1,52 @@
+"""Force balance (SPEC section 6) with the spring bed."""
+
+import numpy as np
+import pytest
+
+from endoforce.balance import balance_numbers, compute_forces, first_pull_to_push_crossing
+from endoforce.params import Params
+
+
+def test_crossing_is_interpolated_not_snapped():
+    r = np.linspace(0, 10, 11)
+    f = r - 4.3
+    assert first_pull_to_push_crossing(r, f) == pytest.approx(4.3)
+    with pytest.raises(ValueError, match="never pulls"):
+        first_pull_to_push_crossing(r, np.abs(f) + 1)
+    with pytest.raises(ValueError, match="never changes to pushing"):
+        first_pull_to_push_crossing(r, -np.ones_like(r))
+
+
+def test_F_A_of_uniform_pull_is_pi_R_squared_P():
+    r = np.linspace(0, 100, 1001)
+    f = np.where(r < 50, -0.5, 0.5 * 50**2 / (100**2 - 50**2))
+    nums = balance_numbers(r, f)
+    assert nums.R_W_nm == pytest.approx(50, abs=0.1)
+    assert nums.F_A_pN == pytest.approx(np.pi * 50**2 * 0.5, rel=3e-3)
+
+
+def test_spring_baseline_pulls_in_centre_pushes_outside(params):
+    fb = compute_forces(params, wall="spring")
+    assert fb.f_A_mpa[0] < 0 and -fb.f_A_mpa[0] == pytest.approx(params.P0, rel=0.2)
+    assert np.max(fb.f_A_mpa[fb.r_nm > fb.R_W_nm]) > 0
+    assert abs(fb.net_force_residual) < 1e-3
+    assert 30 < fb.R_W_nm < 70 and 1000 < fb.F_A_pN < 5000
+
+
+def test_coat_lowers_the_pull_and_gaussian_curvature_term_is_negligible(params):
+    full = compute_forces(params, wall="spring")
+    no_coat = compute_forces(params, wall="spring", include_coat=False)
+    paper = compute_forces(params, wall="spring", membrane_form="paper")
+    assert full.F_A_pN < no_coat.F_A_pN
+    # the cubic K term changes F_A by under 1% (SPEC section 3: "negligible")
+    assert abs(full.F_A_pN - paper.F_A_pN) < 0.01 * full.F_A_pN
+
+
+def test_flat_membrane_needs_no_actin_force():
+    params = Params(A=0.0, H0=0.0)
+    r = np.linspace(0, 100, 1001)
+    from endoforce.shape import GaussianShape
+    from endoforce.wall import solve_spring_wall
+
+    res = solve_spring_wall(GaussianShape(0.0, 2e-3), params, r)
+    assert np.allclose(-(params.P0 + res.f_W_mpa), 0, atol=1e-9)

@@ -1,0 +1,31 @@
+"""Order-of-magnitude estimates against the paper's numbers (SPEC section 9)."""
+
+import pytest
+
+from endoforce import estimates as est
+
+
+def test_stokes_drag_is_0p3e_minus3_pN():
+    assert est.stokes_drag_pN() == pytest.approx(0.335e-3, rel=0.01)
+
+
+def test_ratchet_stall_force_about_5_pN():
+    assert est.ratchet_stall_force_pN() == pytest.approx(4.56, rel=0.01)
+
+
+def test_euler_buckling_38_pN():
+    assert est.euler_buckling_pN() == pytest.approx(38.3, rel=0.01)
+
+
+def test_force_per_filament_and_validation():
+    assert est.force_per_filament_pN(2800, 140) == pytest.approx(20.0)
+    with pytest.raises(ValueError, match="positive"):
+        est.force_per_filament_pN(2800, 0)
+
+
+def test_packing_fraction_and_concentration_scale_with_filaments():
+    c100 = est.actin_concentration_uM(100, 63)
+    assert est.actin_concentration_uM(200, 63) == pytest.approx(2 * c100)
+    # 100 filaments of 63 nm: 2333 subunits in 2.09e-18 L -> 1.85 mM.
+    assert c100 == pytest.approx(1850, rel=0.01)
+    assert 0 < est.packing_fraction(100, 63) < 1

@@ -1,0 +1,120 @@
+"""Profile pipeline (SPEC section 2) on synthetic and real traced data."""
+
+import numpy as np
+import pytest
+
+from endoforce.profile import (PsiPolynomialShape, ProfileError, TracedProfile,
+                               fit_psi_polynomial, mean_profile, read_csv_profiles,
+                               read_model2point, read_profiles, select_halves, split_halves)
+from endoforce.shape import GaussianShape
+from tests.conftest import EXAMPLE_PROFILES, SHARED_DATA
+
+
+def noisy_profiles(A, beta, n=6, noise=0.15, seed=1):
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(n):
+        x = np.arange(-80, 80.01, 1.0)
+        z = -A * np.exp(-beta * x * x) + 3.0 + noise * rng.standard_normal(x.size)
+        tilt = np.deg2rad(rng.uniform(-10, 10))
+        xs, zs = np.cos(tilt) * x - np.sin(tilt) * z, np.sin(tilt) * x + np.cos(tilt) * z
+        if i % 2:  # dimple traced pointing "up": orientation must flip it
+            zs = -zs
+        out.append(TracedProfile(str(i), xs[::-1] if i % 3 == 0 else xs,
+                                 zs[::-1] if i % 3 == 0 else zs))
+    return out
+
+
+def test_pipeline_recovers_known_A_and_beta_from_noisy_profiles():
+    m = mean_profile(noisy_profiles(8.8, 2e-3))
+    # noise 0.15 nm on 6 profiles: A within 3%, beta within 5%
+    assert m.A_nm == pytest.approx(8.8, rel=0.03)
+    assert m.beta_per_nm2 == pytest.approx(2e-3, rel=0.05)
+    assert len(m.halves) == 12
+
+
+def test_halves_start_on_the_axis_and_point_into_the_cell():
+    left, right = split_halves(noisy_profiles(8.8, 2e-3, n=1)[0])
+    for h in (left, right):
+        assert h.r_nm[0] == 0 and np.all(np.diff(h.r_nm) > 0)
+        assert h.w_nm[0] == pytest.approx(-h.depth_nm)
+
+
+def test_psi_polynomial_is_odd_and_back_transform_matches_gaussian():
+    shape = GaussianShape(8.8, 2e-3)
+    r = np.linspace(0, 46, 300)
+    poly = fit_psi_polynomial(r, shape(r))
+    assert poly.psi(np.array([0.0]))[0] == 0.0
+    assert poly.psi(np.array([0.0]), order=2)[0] == 0.0
+    s, r_b, w_b = poly.back_transform()
+    w_b = w_b + shape(0.0)
+    inside = r_b <= 46
+    # agrees with the Gaussian up to r ~ 46 nm: within 0.05 nm (0.6% of the depth)
+    assert np.max(np.abs(w_b[inside] - shape(r_b[inside]))) < 0.05
+    as_shape = PsiPolynomialShape(poly, shape, float(shape(0.0)))
+    rr = np.linspace(1, 40, 50)
+    # slopes within 2% of the peak slope (0.34): six odd terms over 46 nm
+    assert np.allclose(as_shape.derivative(rr, 1), shape.derivative(rr, 1), atol=0.007)
+
+
+def test_selection_sets_are_data():
+    profiles = read_csv_profiles(EXAMPLE_PROFILES)
+    assert len(profiles) == 7
+    assert len(select_halves(profiles, "outlier_rejection")) == 10
+    assert len(select_halves(profiles, "symmetric_selection")) == 6
+    assert len(select_halves(profiles, "all")) == 14
+    with pytest.raises(ProfileError, match="unknown selection"):
+        select_halves(profiles, "best")
+
+
+def test_shipped_synthetic_example_gives_the_default_depth():
+    m = mean_profile(read_csv_profiles(EXAMPLE_PROFILES), "outlier_rejection")
+    # synthetic profiles made with Table A1 depths (mean 8.8 nm) plus 0.25 nm noise
+    assert m.mean_depth_nm == pytest.approx(8.8, abs=0.5)
+    assert m.A_nm == pytest.approx(8.8, rel=0.1)
+
+
+def test_real_cryo_et_tracing_reads_slices_and_averages():
+    path = SHARED_DATA / "Membrane_2018June_Tomo14_Early_Invagination.txt"
+    profiles = read_model2point(path, voxel_nm=1.0)
+    assert len(profiles) == 33  # contours with >= 8 points (one has 7)
+    m = mean_profile(profiles, skip_unusable=True)
+    assert len(m.halves) >= 50  # most contours have a clear axis
+    assert m.A_nm > 0 and m.beta_per_nm2 > 0
+    with pytest.raises(ProfileError, match="no clear minimum|no point near the axis"):
+        mean_profile(profiles)  # strict mode names the unusable contour
+
+
+def test_ring_tracing_is_rotationally_averaged_and_rejected_without_axis():
+    path = SHARED_DATA / "Membrane_TomoAugust_27_earlyCME.txt"
+    profiles = read_model2point(path, voxel_nm=1.0)
+    assert [p.profile_id for p in profiles] == ["Membrane_TomoAugust_27_earlyCME:obj45:rings"]
+    assert profiles[0].x_nm.size == 12  # six rings, mirrored
+    with pytest.raises(ProfileError, match="none of the 1 profiles"):
+        mean_profile(profiles, skip_unusable=True)
+
+
+@pytest.mark.parametrize("content, match", [
+    ("", "empty"),
+    ("x_nm,y_nm\n1,2\n", "missing column"),
+    ("x_nm,z_nm\n", "no data rows"),
+    ("x_nm,z_nm\n1,abc\n", "not numbers"),
+    ("x_nm,z_nm\n" + "".join(f"{i},nan\n" for i in range(20)), "NaN"),
+])
+def test_bad_csv_files_are_named(tmp_path, content, match):
+    f = tmp_path / "bad.csv"
+    f.write_text(content)
+    with pytest.raises(ProfileError, match=match):
+        read_profiles(f)
+
+
+def test_flat_profile_has_no_clear_minimum(tmp_path):
+    x = np.linspace(-50, 50, 101)
+    z = 0.01 * np.random.default_rng(0).standard_normal(x.size)
+    with pytest.raises(ProfileError, match="no clear minimum"):
+        split_halves(TracedProfile("flat", x, z))
+
+
+def test_model2point_needs_voxel_size():
+    with pytest.raises(ProfileError, match="voxel size"):
+        read_profiles(SHARED_DATA / "Membrane_TomoAugust_27_earlyCME.txt")
