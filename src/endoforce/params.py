@@ -223,6 +223,10 @@ def parse_value(name: str, raw: Any) -> Any:
         return str(raw)
     if not isinstance(raw, str):
         return raw
+    try:
+        return float(raw)  # plain numbers, and nan/inf so that validation names them
+    except ValueError:
+        pass
     m = _NUMBER.match(raw)
     if not m:
         raise ParameterError(f"{name}={raw!r}: not a number (with optional unit)")

@@ -1,0 +1,79 @@
+"""Command line: outputs of SPEC section 10 and clear errors for bad input (exit codes)."""
+
+import json
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from endoforce.cli import app
+from tests.conftest import EXAMPLE_PROFILES
+
+runner = CliRunner()
+
+
+def run(*args):
+    return runner.invoke(app, [str(a) for a in args])
+
+
+def test_forces_spring_writes_the_contract(tmp_path):
+    res = run("forces", "--wall", "spring", "--out", tmp_path)
+    assert res.exit_code == 0, res.output
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    for key in ("F_A_pN", "R_W_nm", "net_force_residual", "delta_nm", "beta_per_nm2", "params"):
+        assert key in summary
+    assert abs(summary["net_force_residual"]) < 1e-3
+    header = (tmp_path / "forces.csv").read_text().splitlines()[0]
+    assert header == "r_nm,f_A_mpa,f_W_mpa,f_M_mpa,f_CGP_mpa,P0_mpa"
+    data = np.loadtxt(tmp_path / "forces.csv", delimiter=",", skiprows=1)
+    assert data[0, 1] < 0  # pulling on the axis
+    for png in ("forces.png", "profile.png", "coat_force.png"):
+        assert (tmp_path / png).stat().st_size > 1000
+
+
+def test_forces_from_profiles_and_selection(tmp_path):
+    res = run("forces", "--wall", "spring", "--profiles", EXAMPLE_PROFILES,
+              "--selection", "outlier_rejection", "--out", tmp_path)
+    assert res.exit_code == 0, res.output
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["selection"] == "outlier_rejection"
+    assert summary["params"]["A"] == pytest.approx(8.5, abs=0.5)
+
+
+def test_polynomial_f_M_option(tmp_path):
+    res = run("forces", "--wall", "spring", "--fm-from", "polynomial", "--poly-fit-max-nm", 60,
+              "--out", tmp_path)
+    assert res.exit_code == 0, res.output
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--set", "E_W=-5"], "E_W"),
+    (["--set", "nu_W=0.7"], "nu_W"),
+    (["--set", "Px=1"], "unknown parameter 'Px'"),
+    (["--set", "P0=abc"], "not a number"),
+    (["--set", "P0=nan"], "not finite"),
+])
+def test_bad_parameters_exit_nonzero_with_a_message(tmp_path, args, message):
+    res = run("forces", "--wall", "spring", "--out", tmp_path, *args)
+    assert res.exit_code == 2
+    assert message in res.output.replace("\n", " ")
+
+
+@pytest.mark.parametrize("content, message", [
+    ("", "empty"),
+    ("x_nm,q\n1,2\n", "missing column"),
+    ("x_nm,z_nm\n" + "".join(f"{i},nan\n" for i in range(20)), "NaN"),
+    ("x_nm,z_nm\n" + "".join(f"{i},0\n" for i in range(-30, 30)), "none of the 1 profiles"),
+])
+def test_bad_profile_files_exit_nonzero(tmp_path, content, message):
+    f = tmp_path / "p.csv"
+    f.write_text(content)
+    res = run("forces", "--wall", "spring", "--profiles", f, "--out", tmp_path / "o")
+    assert res.exit_code == 2, res.output
+    assert message in res.output.replace("\n", " ")
+
+
+def test_missing_profile_file(tmp_path):
+    res = run("forces", "--wall", "spring", "--profiles", tmp_path / "nope.csv", "--out",
+              tmp_path)
+    assert res.exit_code == 2 and "no such profile file" in res.output.replace("\n", " ")
