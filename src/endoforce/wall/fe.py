@@ -22,15 +22,14 @@ from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 #: Boundary names of the meshes built here.
 IFACE, MBOTTOM, WTOP, AXIS, OUTER = "iface", "mbottom", "wtop", "axis", "outer"
 MEMBRANE, WALL = "membrane", "wall"
 
-#: Offset (relative to the facet size) at which the trace of a body is sampled just inside its
-#: region, so that a point on the shared face is located in that body's element.
-_INSIDE = 1e-9
+#: Step (relative to the smallest facet) at which the trace of a body is sampled inside its region,
+#: beyond netgen's point-location tolerance (~1e-6 nm), so that the point lies in that body.
+_INSIDE = 1e-2
 
 
 def lame(E_mpa: float, nu: float) -> tuple[float, float]:
@@ -65,7 +64,7 @@ def build_layers_mesh(R_nm: float, h_below_nm: float, h_above_nm: float, h_conta
     Boundaries: "iface" (z = 0), "mbottom" (z = -h_below), "wtop" (z = h_above), "axis" (r = 0),
     "outer" (r = R).
     """
-    from netgen.occ import X, Y, Glue, OCCGeometry, Rectangle
+    from netgen.occ import Glue, OCCGeometry, Rectangle, X, Y
     from ngsolve import Mesh
 
     if not (R_nm > 0 and h_above_nm > 0 and h_below_nm >= 0 and h_contact_nm > 0):
@@ -241,40 +240,43 @@ def condense_body(mesh, region: str, mu_mpa: float, lam_mpa: float, order: int,
     a += energy * 2 * np.pi * r * ng.dx(definedon=mesh.Materials(region),
                                         bonus_intorder=1)
     a.Assemble()
-    rows, cols, vals = a.mat.COO()
-    K = sp.csr_matrix((np.asarray(vals), (np.asarray(rows), np.asarray(cols))),
-                      shape=(X.ndof, X.ndof))
     t_asm = time.perf_counter() - t0
 
     offset = Vr.ndof
-    free = np.nonzero(np.asarray(list(X.FreeDofs())))[0]
+    free_mask = np.asarray(list(X.FreeDofs()), dtype=bool)
     iface_dofs = _face_dofs(Vz, mesh, IFACE) + offset
-    T_face = _trace_map(mesh, Vz, _face_dofs(Vz, mesh, IFACE), face, face_z_nm, region)
-    pos = np.full(X.ndof, -1)
-    pos[free] = np.arange(free.size)
-    if np.any(pos[iface_dofs] < 0):
+    if not np.all(free_mask[iface_dofs]):
         raise ValueError(f"contact-face dofs of {region!r} are held by a Dirichlet condition")
-    K_FF = K[free][:, free].tocsc()
+    inside = 1.0 if region == WALL else -1.0
+    T_face = _trace_map(mesh, Vz, iface_dofs - offset, face, face_z_nm, region, inside)
     t1 = time.perf_counter()
-    lu = spla.splu(K_FF, permc_spec="COLAMD")
-    E = np.zeros((free.size, iface_dofs.size))
-    E[pos[iface_dofs], np.arange(iface_dofs.size)] = 1.0
-    Xs = lu.solve(E)
-    C_dof = Xs[pos[iface_dofs], :]
+    # Sparse Cholesky of the free block, then one solve per contact-face dof (a few hundred):
+    # column k of Xs = K_FF^-1 e_k, zero on held dofs.
+    K_inv = a.mat.Inverse(X.FreeDofs(), inverse="sparsecholesky")
+    units = ng.MultiVector(a.mat.CreateColVector(), iface_dofs.size)
+    sols = ng.MultiVector(a.mat.CreateColVector(), iface_dofs.size)
+    for k, dof in enumerate(iface_dofs):
+        units[k][:] = 0.0
+        units[k][int(dof)] = 1.0
+    sols[:] = K_inv * units
+    Xs = np.column_stack([sols[k].FV().NumPy() for k in range(iface_dofs.size)])
+    C_dof = Xs[iface_dofs, :]
     C_dof = 0.5 * (C_dof + C_dof.T)
     # v = T u and work F.v = lambda.u  ->  lambda = T^T F  ->  v = T C T^T F.
     compliance = T_face @ C_dof @ T_face.T
     load_map = None
     if prescribed is not None:
-        d_dofs_local = _face_dofs(Vz, mesh, prescribed_boundary)
-        T_d = _trace_map(mesh, Vz, d_dofs_local, prescribed, prescribed_z_nm, region)
-        K_FD = K[free][:, d_dofs_local + offset]
-        # u_I = -[K_FF^-1]_{I,:} K_FD u_D = -Xs^T K_FD u_D (K_FF symmetric).
-        G = -(K_FD.T @ Xs).T
+        d_dofs = _face_dofs(Vz, mesh, prescribed_boundary) + offset
+        T_d = _trace_map(mesh, Vz, d_dofs - offset, prescribed, prescribed_z_nm, region, -inside)
+        rows, cols, vals = a.mat.COO()
+        K = sp.csr_matrix((np.asarray(vals), (np.asarray(rows), np.asarray(cols))),
+                          shape=(X.ndof, X.ndof))
+        # u_I = -[K_FF^-1]_{I,F} K_FD u_D = -Xs^T K_FD u_D (K_FF symmetric, Xs = 0 off F).
+        G = -(K[:, d_dofs].T @ Xs).T
         load_map = T_face @ G @ np.linalg.inv(T_d)
     t_cond = time.perf_counter() - t1
-    return CondensedBody(compliance_nm_per_pn=compliance, load_map=load_map, n_dofs=int(
-        free.size), n_face_dofs=int(iface_dofs.size),
+    return CondensedBody(compliance_nm_per_pn=compliance, load_map=load_map,
+                         n_dofs=int(free_mask.sum()), n_face_dofs=int(iface_dofs.size),
         info={"t_assemble_s": t_asm, "t_condense_s": t_cond})
 
 
@@ -285,22 +287,31 @@ def _face_dofs(V, mesh, boundary: str) -> np.ndarray:
     return dofs
 
 
-def _trace_map(mesh, V, dofs: np.ndarray, face: FaceNodes, z_nm: float, region: str) -> np.ndarray:
-    """T[i, k] = value at face node i of the basis function of dof ``dofs[k]`` (square)."""
+def _trace_map(mesh, V, dofs: np.ndarray, face: FaceNodes, z_nm: float, region: str,
+               inside: float) -> np.ndarray:
+    """T[i, k] = value at face node i of the basis function of dof ``dofs[k]`` (square).
+
+    Netgen's point location cannot tell which side of a shared face a point on it belongs to, so
+    the trace is sampled at z_nm + inside m eps (m = 1 .. order + 1), in ``region``, extrapolated
+    to the face by Lagrange extrapolation, exact for the degree-``order`` polynomial in z.
+    """
     import ngsolve as ng
 
     if dofs.size != face.r_nm.size:
         raise RuntimeError(f"{dofs.size} trace dofs but {face.r_nm.size} face nodes on "
                            f"{region!r}: the face is not a straight, conforming line")
-    h = np.min(np.diff(face.r_nm))
-    probe = _INSIDE * h * (1.0 if region == WALL else -1.0)
-    r = np.clip(face.r_nm, _INSIDE * h, face.r_nm[-1] - _INSIDE * h)
-    pts = mesh(r, np.full_like(r, z_nm + probe))
+    n = face.facet_nodes.shape[1]
+    eps = _INSIDE * float(np.min(np.diff(face.r_nm))) * np.sign(inside)
+    m = np.arange(1, n + 1, dtype=float)
+    extrap = np.array([np.prod([-mm / (k - mm) for mm in m if mm != k]) for k in m])
+    pts = [mesh(face.r_nm, np.full(face.r_nm.size, z_nm + k * eps)) for k in m]
     gf = ng.GridFunction(V)
-    T = np.empty((r.size, dofs.size))
+    T = np.zeros((face.r_nm.size, dofs.size))
     vec = gf.vec.FV().NumPy()
     for k, dof in enumerate(dofs):
         vec[:] = 0.0
         vec[dof] = 1.0
-        T[:, k] = gf(pts).ravel()
+        for c, p in zip(extrap, pts, strict=True):
+            T[:, k] += c * gf(p).ravel()
+    T[np.abs(T) < 1e-12] = 0.0
     return T

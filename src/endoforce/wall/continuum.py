@@ -1,0 +1,246 @@
+"""Continuum cell-wall contact model (SPEC section 5): two axisymmetric elastic layers in
+frictionless unilateral contact, delta from the turgor balance (eq. 13).
+
+Formulation (exact in linear elasticity): flat reference layers, membrane -h_M <= z <= 0
+(mu_M, K_M), wall 0 <= z <= h_W (E_W, nu_W), radius R_A, zero initial gap. Membrane lower face:
+u_z = w(r) + delta, u_r = 0; wall top: u_z = 0, u_r free; r = R_A and the axis: u_r = 0 for both.
+Contact on z = 0: gap = u_z^wall - u_z^membrane >= 0, pressure p >= 0, p gap = 0, no friction.
+
+Both bodies are assembled once (NGSolve, P``order``) and condensed onto the nodal z-displacements
+of the contact face (:mod:`endoforce.wall.fe`); delta enters as a rigid shift of the membrane, so
+every delta and every active-set step is a small dense problem (:mod:`endoforce.wall.contact`).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+from scipy.optimize import brentq
+from threadpoolctl import threadpool_limits
+
+from endoforce.params import Params
+from endoforce.wall import fe
+from endoforce.wall.base import WallResult, turgor_balance_residual
+from endoforce.wall.contact import ContactSolution, facet_pressure, pressure_on_grid, solve_contact
+
+#: Default element size on the contact faces, nm. At 2 nm R_W moves by ~0.8 nm with where the
+#: nodes fall (issue 3); 1 nm keeps R_W and F_A within 1% of a twice-refined mesh (docs/wall.md).
+H_CONTACT_DEFAULT_NM = 1.0
+#: Default netgen grading away from the contact face.
+GRADING_DEFAULT = 0.3
+
+
+@dataclass(frozen=True)
+class ContinuumWallModel:
+    """Both layers condensed onto the contact face; independent of w and delta.
+
+    Attributes
+    ----------
+    face : contact-face nodes (z = 0).
+    bottom : membrane lower-face nodes (z = -h_M), where w + delta is prescribed.
+    compliance_nm_per_pn : C_membrane + C_wall on the face nodes.
+    membrane_compliance_nm_per_pn : C_membrane alone (to recover the membrane displacement).
+    load_map : membrane-top displacement per unit prescribed lower-face displacement.
+    full_contact_stiffness_pn_per_nm : 1.C^-1 1, total force per nm of uniform closure.
+    n_dofs : free dofs of both bodies.
+    info : sizes and build timings.
+    """
+
+    face: fe.FaceNodes
+    bottom: fe.FaceNodes
+    compliance_nm_per_pn: np.ndarray
+    membrane_compliance_nm_per_pn: np.ndarray
+    load_map: np.ndarray
+    full_contact_stiffness_pn_per_nm: float
+    n_dofs: int
+    info: dict[str, Any] = field(default_factory=dict)
+
+    def free_closure_nm(self, w: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
+        """Membrane-top z-displacement with delta = 0 and no contact, on the face nodes."""
+        return self.load_map @ np.asarray(w(self.bottom.r_nm), dtype=float)
+
+
+@lru_cache(maxsize=16)
+def build_continuum_model(R_A_nm: float, h_M_nm: float, mu_M_mpa: float, K_M_mpa: float,
+                          h_W_nm: float, E_W_mpa: float, nu_W: float, h_contact_nm: float,
+                          order: int, maxh_nm: float | None = None,
+                          grading: float = GRADING_DEFAULT) -> ContinuumWallModel:
+    """Mesh, assemble and condense both layers (pure; cached on its hashable arguments)."""
+    if order < 2:
+        raise ValueError(f"element order {order} must be >= 2 (P1 locks at nu_W ~ 0.5)")
+    t0 = time.perf_counter()
+    mesh = fe.build_layers_mesh(R_A_nm, h_M_nm, h_W_nm, h_contact_nm, maxh_nm=maxh_nm,
+                                grading=grading)
+    t_mesh = time.perf_counter() - t0
+    face = fe.face_nodes(mesh, fe.IFACE, order)
+    bottom = fe.face_nodes(mesh, fe.MBOTTOM, order)
+    mu_M, lam_M = fe.lame_from_bulk(mu_M_mpa, K_M_mpa)
+    mu_W, lam_W = fe.lame(E_W_mpa, nu_W)
+    membrane = fe.condense_body(mesh, fe.MEMBRANE, mu_M, lam_M, order, face, 0.0,
+                                dirichlet_r=f"{fe.AXIS}|{fe.OUTER}|{fe.MBOTTOM}",
+                                dirichlet_z=fe.MBOTTOM, prescribed=bottom,
+                                prescribed_boundary=fe.MBOTTOM, prescribed_z_nm=-h_M_nm)
+    wall = fe.condense_body(mesh, fe.WALL, mu_W, lam_W, order, face, 0.0,
+                            dirichlet_r=f"{fe.AXIS}|{fe.OUTER}", dirichlet_z=fe.WTOP)
+    C = membrane.compliance_nm_per_pn + wall.compliance_nm_per_pn
+    stiffness = float(np.sum(np.linalg.solve(C, np.ones(face.r_nm.size))))
+    info = {
+        "n_dofs": membrane.n_dofs + wall.n_dofs,
+        "n_dofs_membrane": membrane.n_dofs,
+        "n_dofs_wall": wall.n_dofs,
+        "n_interface_dofs": membrane.n_face_dofs + wall.n_face_dofs,
+        "n_contact_nodes": int(face.r_nm.size),
+        "n_vertices": int(mesh.nv),
+        "n_elements": int(mesh.ne),
+        "h_contact_nm": h_contact_nm,
+        "order": order,
+        "t_mesh_s": t_mesh,
+        "t_assemble_s": membrane.info["t_assemble_s"] + wall.info["t_assemble_s"],
+        "t_condense_s": membrane.info["t_condense_s"] + wall.info["t_condense_s"],
+        "t_build_s": time.perf_counter() - t0,
+    }
+    return ContinuumWallModel(face=face, bottom=bottom, compliance_nm_per_pn=C,
+                              membrane_compliance_nm_per_pn=membrane.compliance_nm_per_pn,
+                              load_map=membrane.load_map,
+                              full_contact_stiffness_pn_per_nm=stiffness,
+                              n_dofs=membrane.n_dofs + wall.n_dofs, info=info)
+
+
+def model_for(params: Params, *, h_contact_nm: float = H_CONTACT_DEFAULT_NM, order: int = 2,
+              maxh_nm: float | None = None, grading: float = GRADING_DEFAULT
+              ) -> ContinuumWallModel:
+    """The (cached) condensed model for the wall/membrane parameters of ``params``."""
+    return build_continuum_model(float(params.R_A), float(params.h_M), float(params.mu_M),
+                                 float(params.K_M_eff), float(params.h_W), float(params.E_W),
+                                 float(params.nu_W), float(h_contact_nm), int(order),
+                                 None if maxh_nm is None else float(maxh_nm), float(grading))
+
+
+@dataclass(frozen=True)
+class TurgorBalance:
+    """delta from eq. 13 and the contact state there."""
+
+    delta_nm: float
+    contact: ContactSolution
+    iterations: int
+    evaluations: int
+
+
+def balance_turgor(C: np.ndarray, closure_nm: np.ndarray, target_force_pn: float,
+                   full_contact_stiffness_pn_per_nm: float, *, xtol_nm: float = 1e-11
+                   ) -> TurgorBalance:
+    """Find delta with sum of contact forces = target (eq. 13) by bracketed root finding.
+
+    The total contact force of ``solve_contact(C, closure + delta)`` is continuous and
+    non-decreasing in delta, zero at delta = -max(closure); brentq on a bracket that is widened
+    until the force exceeds the target. Active sets are warm-started from the previous delta.
+    """
+    if target_force_pn < 0:
+        raise ValueError(f"turgor force {target_force_pn} pN must be >= 0")
+    state: dict[str, Any] = {"active": None, "iterations": 0, "evaluations": 0}
+
+    def solve(delta: float) -> ContactSolution:
+        sol = solve_contact(C, closure_nm + delta, active0=state["active"])
+        state["active"] = sol.active
+        state["iterations"] += sol.iterations
+        state["evaluations"] += 1
+        return sol
+
+    def excess(delta: float) -> float:
+        return float(np.sum(solve(delta).force_pn)) - target_force_pn
+
+    lo = -float(np.max(closure_nm))
+    if target_force_pn == 0:
+        sol = solve(lo)
+        return TurgorBalance(lo, sol, state["iterations"], state["evaluations"])
+    step = float(np.ptp(closure_nm)) + 1.5 * target_force_pn / full_contact_stiffness_pn_per_nm
+    hi = lo + step
+    for _ in range(60):
+        if excess(hi) > 0:
+            break
+        lo, hi, step = hi, hi + 2 * step, 2 * step
+    else:
+        raise RuntimeError("eq. 13: no delta found whose wall force balances the turgor")
+    delta = brentq(excess, lo, hi, xtol=xtol_nm, rtol=4 * np.finfo(float).eps, maxiter=200)
+    sol = solve(delta)
+    return TurgorBalance(float(delta), sol, state["iterations"], state["evaluations"])
+
+
+def solve_continuum_wall(w: Callable[[np.ndarray], np.ndarray], params: Params,
+                         r_nm: np.ndarray, *, h_contact_nm: float = H_CONTACT_DEFAULT_NM,
+                         order: int = 2, maxh_nm: float | None = None,
+                         grading: float = GRADING_DEFAULT, xtol_nm: float = 1e-11
+                         ) -> WallResult:
+    """Continuum wall reaction f_W(r) with delta from eq. 13 (SPEC section 5).
+
+    int_0^R_A 2 pi r P0 dr = -int 2 pi r f_W dr over the whole contact region, f_W = -p <= 0,
+    p the frictionless contact pressure recovered per facet from the nodal contact forces.
+
+    Parameters
+    ----------
+    w : membrane height w(r), nm (<= 0 in the dimple), vectorised.
+    params : h_M, mu_M, K_M, h_W, E_W, nu_W, R_A, P0 are used.
+    r_nm : forces grid 0 .. R_A, nm.
+    h_contact_nm : element size on the contact face.
+    order : polynomial order of the elements (>= 2).
+    maxh_nm, grading : mesh coarsening away from the contact face.
+    xtol_nm : brentq tolerance on delta.
+
+    Returns
+    -------
+    WallResult with model "continuum"; ``info`` holds n_dofs, n_interface_dofs, h_contact_nm,
+    order, the per-facet pressure, timings and whether the condensed model came from the cache.
+    """
+    t0 = time.perf_counter()
+    r_nm = np.asarray(r_nm, dtype=float)
+    if r_nm.ndim != 1 or r_nm.size < 2 or np.any(np.diff(r_nm) <= 0):
+        raise ValueError("r_nm must be an increasing 1-D grid 0 .. R_A")
+    if r_nm[0] < 0 or r_nm[-1] > params.R_A * (1 + 1e-12):
+        raise ValueError(f"r_nm spans [{r_nm[0]}, {r_nm[-1]}] nm, outside 0 .. R_A = "
+                         f"{params.R_A} nm of the wall model")
+    if not h_contact_nm > 0:
+        raise ValueError(f"h_contact_nm={h_contact_nm} must be positive")
+    # The dense work is on a few hundred unknowns: BLAS threads only contend with each other.
+    with threadpool_limits(limits=1, user_api="blas"):
+        hits = build_continuum_model.cache_info().hits
+        model = model_for(params, h_contact_nm=h_contact_nm, order=order, maxh_nm=maxh_nm,
+                          grading=grading)
+        cached = build_continuum_model.cache_info().hits > hits
+        t_model = time.perf_counter() - t0
+
+        t1 = time.perf_counter()
+        closure = model.free_closure_nm(w)
+        if not np.all(np.isfinite(closure)):
+            raise ValueError("w(r) is not finite on the membrane lower face")
+        target = params.P0 * np.pi * params.R_A ** 2
+        bal = balance_turgor(model.compliance_nm_per_pn, closure, target,
+                             model.full_contact_stiffness_pn_per_nm, xtol_nm=xtol_nm)
+        t_balance = time.perf_counter() - t1
+
+    face = model.face
+    p_facet = facet_pressure(face, bal.contact.force_pn)
+    f_W = -pressure_on_grid(face, p_facet, r_nm)
+    active = np.nonzero(bal.contact.active)[0]
+    start = float(face.r_nm[active[0]]) if active.size else float("nan")
+    info = dict(model.info)
+    info.update({
+        "cached_model": cached,
+        "contact_method": bal.contact.method,
+        "balance_evaluations": bal.evaluations,
+        "contact_force_pn": float(np.sum(bal.contact.force_pn)),
+        "turgor_force_pn": float(target),
+        "facet_centre_nm": face.facet_centre_nm,
+        "facet_pressure_mpa": p_facet,
+        "t_model_s": t_model,
+        "t_balance_s": t_balance,
+        "t_total_s": time.perf_counter() - t0,
+    })
+    return WallResult(r_nm=r_nm, f_W_mpa=f_W, delta_nm=bal.delta_nm, contact_start_nm=start,
+                      iterations=bal.iterations,
+                      balance_residual=turgor_balance_residual(r_nm, f_W, params.P0),
+                      model="continuum", info=info)
