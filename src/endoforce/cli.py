@@ -209,6 +209,129 @@ def forces(
     console.print(f"[green]wrote[/] {out}/summary.json, forces.csv, *.png")
 
 
+def _inversion_stage(balance, params: Params, out: Path, method: str, linear: bool,
+                     h_face_nm: float | None = None):
+    """Growth profile from the required force + its files; returns (InversionResult, dict)."""
+    from endoforce.inverse import InversionOptions, invert, write_inversion_outputs
+
+    console.log(f"inversion: method {method}, {'linear-strain' if linear else 'nonlinear'}, "
+                f"mu_A = {params.mu_A:g} MPa")
+    options = InversionOptions(h_face_nm=h_face_nm)
+    result = invert(balance.r_nm, balance.f_A_mpa, params, method=method, linear=linear,
+                    options=options, progress=lambda msg: console.log(msg))
+    write_inversion_outputs(result, out)
+    return result, result.summary()
+
+
+def _merge_summary(out: Path, extra: dict[str, Any]) -> dict[str, Any]:
+    path = out / "summary.json"
+    summary = json.loads(path.read_text()) if path.exists() else {}
+    summary.update(extra)
+    _write_json(path, summary)
+    return summary
+
+
+@app.command("invert")
+def invert_cmd(
+    out: OutOpt = Path("endoforce-out"),
+    method: Annotated[InvertMethod, typer.Option(
+        help="gauss-newton (Levenberg-Marquardt with FE sensitivities) or paper (the paper's "
+             "LGT corrections).")] = InvertMethod.gauss_newton,
+    linear: Annotated[bool, typer.Option(
+        "--linear/--nonlinear", help="Linear-strain model fitted to normalised forces "
+                                     "(paper's Fig. 7), or nonlinear at full magnitude.")] = False,
+    wall: Annotated[WallChoice, typer.Option(help="Wall model of the forces stage.")] =
+        WallChoice.continuum,
+    h_face_nm: Annotated[float | None, typer.Option(
+        help="Actin mesh size on the membrane face, nm (default: the model's).")] = None,
+    set_: SetOpt = None,
+    params_file: ParamsFileOpt = None,
+) -> None:
+    """Growth profile g(r) whose simulated force matches the required f_A (SPEC 8).
+
+    Runs the forces stage first, then writes growth_profile.csv (r_nm, g, f_target_mpa,
+    f_sim_mpa), figures and summary.json into --out.
+    """
+    params = _run_guarded(load_params, set_, params_file)
+    t0 = time.perf_counter()
+    balance, _ = _run_guarded(_forces_stage, params, out, wall.value, None, None, None, "full",
+                              "gaussian", 46.0, figures=False)
+    result, extra = _run_guarded(_inversion_stage, balance, params, out, method.value, linear,
+                                 h_face_nm)
+    extra["wall_time_s"] = time.perf_counter() - t0
+    _merge_summary(out, extra)
+    console.print(f"[green]E_A = {result.E_A:.4f}[/], hole radius {result.hole_radius_nm:.1f} nm "
+                  f"(spatial {result.hole_radius_spatial_nm:.1f} nm); wrote {out}")
+
+
+@app.command()
+def run(
+    out: OutOpt = Path("endoforce-out"),
+    method: Annotated[InvertMethod, typer.Option(help="Inversion method.")] =
+        InvertMethod.gauss_newton,
+    wall: Annotated[WallChoice, typer.Option(help="Wall model.")] = WallChoice.continuum,
+    h_face_nm: Annotated[float | None, typer.Option(
+        help="Actin mesh size on the membrane face, nm (default: the model's).")] = None,
+    set_: SetOpt = None,
+    params_file: ParamsFileOpt = None,
+) -> None:
+    """The whole pipeline on the baseline: forces (continuum wall), full-magnitude growth
+    profile, estimates and report.html (SPEC 10). The README's main job."""
+    from endoforce.estimates import all_estimates
+    from endoforce.report import write_report
+
+    params = _run_guarded(load_params, set_, params_file)
+    t0 = time.perf_counter()
+    balance, _ = _run_guarded(_forces_stage, params, out, wall.value, None, None, None, "full",
+                              "gaussian", 46.0)
+    t_forces = time.perf_counter() - t0
+    estimates = all_estimates(balance.F_A_pN)
+    _merge_summary(out, {"estimates": estimates})
+    result, extra = _run_guarded(_inversion_stage, balance, params, out, method.value, False,
+                                 h_face_nm)
+    t_inv = time.perf_counter() - t0 - t_forces
+    extra["wall_time_s"] = time.perf_counter() - t0
+    extra["timing_s"] = {"forces": t_forces, "inversion": t_inv}
+    summary = _merge_summary(out, extra)
+    t1 = time.perf_counter()
+    figures = sorted(out.glob("*.png"))
+    write_report(summary, figures, out / "report.html")
+    summary["timing_s"]["report"] = time.perf_counter() - t1
+    summary["wall_time_s"] = time.perf_counter() - t0
+    _write_json(out / "summary.json", summary)
+    console.print(f"[green]F_A = {balance.F_A_pN:.0f} pN, R_W = {balance.R_W_nm:.1f} nm, "
+                  f"E_A = {result.E_A:.3f}, hole radius {result.hole_radius_nm:.1f} nm[/]; "
+                  f"report: {out / 'report.html'}")
+
+
+@app.command()
+def study(
+    study_file: Annotated[Path, typer.Argument(help="Study TOML file (see docs/studies.md).")],
+    out: OutOpt = Path("endoforce-study"),
+    scheduler: Annotated[str | None, typer.Option(
+        help="Dask scheduler address (tcp://host:8786), 'synchronous' (no Dask), or 'slurm'/"
+             "'pbs' (dask-jobqueue). Default: a local cluster, one worker per core.")] = None,
+    workers: Annotated[int | None, typer.Option(help="Local workers (default: cores).")] = None,
+    plot: Annotated[bool, typer.Option(help="Draw each output against each varied "
+                                            "parameter.")] = False,
+) -> None:
+    """Run a parameter study (sweep, or bootstrap bands); resumable: finished points in
+    OUT/points are never recomputed."""
+    from endoforce.study import StudyError, plot_study, run_study
+
+    def _go():
+        try:
+            return run_study(study_file, out, scheduler=scheduler, n_workers=workers)
+        except StudyError as exc:
+            raise UserError(str(exc)) from exc
+
+    result = _run_guarded(_go)
+    console.print(f"[green]study done[/]: {result}")
+    if plot:
+        paths = _run_guarded(plot_study, out)
+        console.print(f"wrote {len(paths)} plot(s) under {out}")
+
+
 def main() -> None:  # pragma: no cover - console-script entry
     app()
 

@@ -1,0 +1,98 @@
+"""One self-contained HTML report (figures embedded) of a run (SPEC section 10)."""
+
+from __future__ import annotations
+
+import base64
+import html
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+#: Headline rows: (summary key, label, unit, paper value or None).
+HEADLINE = (
+    ("F_A_pN", "Total pulling force F_A", "pN", "2800"),
+    ("R_W_nm", "Endocytic width R_W", "nm", "48"),
+    ("peak_pull_mpa", "Peak pulling force density", "MPa", "~0.5 (= P0)"),
+    ("net_force_residual", "Net-force residual (relative)", "-", "~0"),
+    ("delta_nm", "Wall push delta (eq. 13)", "nm", None),
+    ("beta_per_nm2", "Profile beta", "1/nm^2", "not printed"),
+    ("E_A", "Growth fit error E_A (spatial frame)", "-", "0.11 (full magnitude)"),
+    ("E_A_reference", "E_A in the reference frame", "-", None),
+    ("hole_radius_nm", "Hole radius (g = 0.5), reference R", "nm", "45-50"),
+    ("hole_radius_spatial_nm", "Hole radius on the membrane (spatial)", "nm", "45-50"),
+    ("width_20_80_relative", "20%->80% width / hole radius", "-", "~0.3"),
+    ("mu_A_mpa", "Actin shear modulus", "MPa", "0.08"),
+    ("iterations", "Inversion iterations", "-", "3 (paper)"),
+    ("wall_time_s", "Wall time", "s", None),
+)
+
+
+def _fmt(value: Any) -> str:
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    return html.escape(str(value))
+
+
+def _img(path: Path) -> str:
+    data = base64.b64encode(path.read_bytes()).decode("ascii")
+    return (f'<figure><img src="data:image/png;base64,{data}" alt="{html.escape(path.stem)}">'
+            f"<figcaption>{html.escape(path.stem)}</figcaption></figure>")
+
+
+def write_report(summary: dict[str, Any], figures: Sequence[Path], path: str | Path,
+                 title: str = "endoforce report") -> Path:
+    """Write ``report.html``: headline numbers vs the paper, force per filament against stall
+    and buckling forces, the figures (embedded as base64 PNG) and every parameter used."""
+    path = Path(path)
+    rows = "".join(
+        f"<tr><td>{html.escape(label)}</td><td>{_fmt(summary[key])}</td><td>{unit}</td>"
+        f"<td>{paper or ''}</td></tr>"
+        for key, label, unit, paper in HEADLINE if key in summary)
+    est = summary.get("estimates", {})
+    est_rows = ""
+    if est:
+        per = est.get("force_per_filament_pN", {})
+        est_rows = "".join(
+            f"<tr><td>Force per filament, N = {n}</td><td>{_fmt(v)}</td><td>pN</td></tr>"
+            for n, v in per.items())
+        est_rows += (
+            f"<tr><td>Brownian-ratchet stall force</td>"
+            f"<td>{_fmt(est.get('ratchet_stall_force_pN'))}</td><td>pN</td></tr>"
+            f"<tr><td>Euler buckling force (63 nm filament)</td>"
+            f"<td>{_fmt(est.get('euler_buckling_pN'))}</td><td>pN</td></tr>"
+            f"<tr><td>Stokes drag on the invagination</td>"
+            f"<td>{_fmt(est.get('stokes_drag_pN'))}</td><td>pN</td></tr>")
+        for n, c in est.get("actin_concentration_uM", {}).items():
+            pf = est.get("packing_fraction", {}).get(n)
+            est_rows += (f"<tr><td>F-actin concentration / packing fraction, N = {n}</td>"
+                         f"<td>{_fmt(c)} / {_fmt(pf)}</td><td>uM / -</td></tr>")
+    params = summary.get("params", {})
+    param_rows = "".join(f"<tr><td>{html.escape(k)}</td><td>{_fmt(v)}</td></tr>"
+                         for k, v in sorted(params.items()))
+    figs = "".join(_img(Path(f)) for f in figures if Path(f).exists())
+    bands = summary.get("uncertainty_bands")
+    band_html = ""
+    if bands:
+        band_html = "<h2>Uncertainty bands (5-95%)</h2><table>" + "".join(
+            f"<tr><td>{html.escape(k)}</td><td>{_fmt(v)}</td></tr>" for k, v in bands.items()
+        ) + "</table>"
+    doc = f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title>
+<style>body{{font-family:sans-serif;max-width:1000px;margin:2em auto;color:#222}}
+table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #ccc;padding:3px 8px}}
+figure{{display:inline-block;margin:0.5em;width:46%}}img{{width:100%}}
+figcaption{{font-size:80%;color:#555}}</style></head><body>
+<h1>{html.escape(title)}</h1>
+<p>Model: Tweten, Bayly &amp; Carlsson, Phys. Rev. E 95, 052414 (2017), computed by endoforce.
+Units: nm, MPa (= pN/nm<sup>2</sup>), pN. Sign: f &gt; 0 pushes the membrane toward the wall,
+f_A &lt; 0 is actin pulling it into the cell.</p>
+<h2>Headline numbers</h2>
+<table><tr><th>quantity</th><th>endoforce</th><th>unit</th><th>paper</th></tr>{rows}</table>
+<h2>Per-filament force against single-filament limits</h2><table>{est_rows}</table>
+{band_html}
+<h2>Figures</h2>{figs}
+<h2>Parameters used</h2><table>{param_rows}</table>
+</body></html>
+"""
+    path.write_text(doc)
+    return path
