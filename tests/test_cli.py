@@ -4,10 +4,10 @@ import json
 
 import numpy as np
 import pytest
+from tests.conftest import EXAMPLE_PROFILES
 from typer.testing import CliRunner
 
 from endoforce.cli import app
-from tests.conftest import EXAMPLE_PROFILES
 
 runner = CliRunner()
 

@@ -6,8 +6,14 @@ import numpy as np
 import pytest
 from scipy.integrate import trapezoid
 
-from endoforce.membrane import (_H_derivatives, coat_force, geometry, helfrich_force,
-                                mean_curvature, surface_divergence)
+from endoforce.membrane import (
+    _H_derivatives,
+    coat_force,
+    geometry,
+    helfrich_force,
+    mean_curvature,
+    surface_divergence,
+)
 from endoforce.params import Params
 from endoforce.shape import GaussianShape
 

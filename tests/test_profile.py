@@ -2,12 +2,21 @@
 
 import numpy as np
 import pytest
-
-from endoforce.profile import (PsiPolynomialShape, ProfileError, TracedProfile,
-                               fit_psi_polynomial, mean_profile, read_csv_profiles,
-                               read_model2point, read_profiles, select_halves, split_halves)
-from endoforce.shape import GaussianShape
 from tests.conftest import EXAMPLE_PROFILES, SHARED_DATA
+
+from endoforce.profile import (
+    ProfileError,
+    PsiPolynomialShape,
+    TracedProfile,
+    fit_psi_polynomial,
+    mean_profile,
+    read_csv_profiles,
+    read_model2point,
+    read_profiles,
+    select_halves,
+    split_halves,
+)
+from endoforce.shape import GaussianShape
 
 
 def noisy_profiles(A, beta, n=6, noise=0.15, seed=1):

@@ -6,7 +6,7 @@ import json
 import sys
 import time
 import traceback
-from enum import Enum
+from enum import StrEnum
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -38,22 +38,22 @@ ParamsFileOpt = Annotated[Path | None, typer.Option(
 OutOpt = Annotated[Path, typer.Option("--out", "-o", help="Output directory (created).")]
 
 
-class WallChoice(str, Enum):
+class WallChoice(StrEnum):
     continuum = "continuum"
     spring = "spring"
 
 
-class MembraneFormChoice(str, Enum):
+class MembraneFormChoice(StrEnum):
     full = "full"
     paper = "paper"
 
 
-class FMSource(str, Enum):
+class FMSource(StrEnum):
     gaussian = "gaussian"
     polynomial = "polynomial"
 
 
-class InvertMethod(str, Enum):
+class InvertMethod(StrEnum):
     gauss_newton = "gauss-newton"
     paper = "paper"
 
@@ -117,8 +117,7 @@ def _forces_stage(params: Params, out: Path, wall: str, profiles: list[Path] | N
     """Forces pipeline + its files; returns (ForceBalance, summary dict)."""
     from endoforce import balance as bal
     from endoforce import plots
-    from endoforce.profile import (PsiPolynomialShape, fit_psi_polynomial,
-                                   mean_profile_from_files)
+    from endoforce.profile import PsiPolynomialShape, fit_psi_polynomial, mean_profile_from_files
     from endoforce.shape import GaussianShape
 
     mean = None

@@ -27,7 +27,7 @@ MembraneForm = Literal["full", "paper", "small_slope"]
 
 
 class Shape(Protocol):
-    """An axisymmetric membrane height w(r) in nm with derivatives in r (orders 1 and 2 at least)."""
+    """Axisymmetric membrane height w(r), nm, with r-derivatives (orders 1 and 2 at least)."""
 
     def __call__(self, r_nm: np.ndarray) -> np.ndarray: ...
 

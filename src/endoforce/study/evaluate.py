@@ -23,15 +23,16 @@ def evaluate_point(point: StudyPoint) -> dict[str, Any]:
     from endoforce.balance import compute_forces
 
     params = point.params
+    options = dict(point.forces_options)
     if point.halves is not None:
         shape = shape_from_halves(point.profiles, point.selection, point.halves)
         params = params.replace(A=shape.A_nm, beta=shape.beta_per_nm2)
-        forces = compute_forces(params, shape=shape, wall=point.wall)
+        forces = compute_forces(params, shape=shape, wall=point.wall, **options)
     elif point.profiles is not None:
         forces = compute_forces(params, wall=point.wall, profiles=point.profiles,
-                                selection=point.selection)
+                                selection=point.selection, **options)
     else:
-        forces = compute_forces(params, wall=point.wall)
+        forces = compute_forces(params, wall=point.wall, **options)
     outputs = _numbers(forces.summary())
     keep_curves = point.sample is not None
     curves: dict[str, Any] = {}
@@ -47,8 +48,8 @@ def evaluate_point(point: StudyPoint) -> dict[str, Any]:
             if stage == "invert" and _is_number(getattr(inv, name, None)):
                 outputs[name] = float(getattr(inv, name))
         if keep_curves:
-            r_g = np.asarray(getattr(inv, "r_nm"), dtype=float)
-            g = np.asarray(getattr(inv, "g"), dtype=float)
+            r_g = np.asarray(inv.r_nm, dtype=float)
+            g = np.asarray(inv.g, dtype=float)
             curves["g"] = np.interp(curves["r_nm"], r_g, g)
     return {"outputs": outputs, "curves": curves}
 
@@ -63,8 +64,7 @@ def selected_halves(profiles: str, selection: str | None) -> list[Any]:
     """The traced halves kept by ``selection`` (SPEC section 2 step 2), in a stable order."""
     from endoforce import profile
 
-    data = profile.read_profiles(profiles)
-    return list(profile.profile_halves(data, selection or "all"))
+    return list(profile.select_halves(profile.read_profiles(profiles), selection or "all"))
 
 
 def shape_from_halves(profiles: str | None, selection: str | None,

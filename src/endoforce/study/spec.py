@@ -59,7 +59,13 @@ DEFAULT_BANDS = (5.0, 95.0)
 #: Grid step on which bootstrap curves f_A(r), g(r) are stored, nm.
 CURVE_STEP_NM = 1.0
 
-_TOP_TABLES = ("study", "base", "vary", "invert", "bootstrap", "cluster")
+_TOP_TABLES = ("study", "base", "vary", "forces", "invert", "bootstrap", "cluster")
+#: Options of the [forces] table, passed to compute_forces, with their allowed values.
+FORCES_OPTIONS: dict[str, tuple[Any, ...]] = {
+    "include_membrane": (True, False),
+    "include_coat": (True, False),
+    "membrane_form": ("full", "paper"),
+}
 _STUDY_KEYS = ("name", "description", "reproduces", "run", "wall", "selection", "profiles",
                "outputs", "mode")
 _BOOTSTRAP_KEYS = ("samples", "seed", "resample", "bands", "sample")
@@ -103,6 +109,7 @@ class StudyPoint:
     profiles : path of the traced profiles file (None: default Gaussian of params).
     profiles_sha256 : content hash of that file (part of the key; its path is not).
     run : stages to run.
+    forces_options : keyword arguments of compute_forces (include_membrane, ...).
     invert_options : keyword arguments of the inversion.
     halves : indices of the selected halves used (bootstrap mode), None otherwise.
     sample : bootstrap sample number (-1: the nominal, unresampled point), None otherwise.
@@ -116,6 +123,7 @@ class StudyPoint:
     profiles: str | None
     profiles_sha256: str | None
     run: tuple[str, ...]
+    forces_options: tuple[tuple[str, Any], ...] = ()
     invert_options: tuple[tuple[str, Any], ...] = ()
     halves: tuple[int, ...] | None = None
     sample: int | None = None
@@ -129,6 +137,7 @@ class StudyPoint:
             "selection": self.selection,
             "profiles_sha256": self.profiles_sha256,
             "run": list(self.run),
+            "forces": dict(self.forces_options),
             "invert": dict(self.invert_options),
             "halves": None if self.halves is None else list(self.halves),
         }
@@ -154,6 +163,7 @@ class StudySpec:
     vary : (name, values) of the varied dimensions, in file order; names are parameters or
         the settings "wall" and "selection".
     wall, selection, profiles : fixed run settings (when not varied).
+    forces_options : keyword arguments passed to compute_forces ([forces] table).
     invert_options : keyword arguments passed to the inversion.
     bootstrap : the uncertainty-mode settings (mode "bootstrap" only).
     cluster : options for a dask-jobqueue cluster (``scheduler="slurm"`` or ``"pbs"``).
@@ -171,6 +181,7 @@ class StudySpec:
     profiles: str | None = None
     description: str = ""
     reproduces: str = ""
+    forces_options: tuple[tuple[str, Any], ...] = ()
     invert_options: tuple[tuple[str, Any], ...] = ()
     bootstrap: BootstrapSpec | None = None
     cluster: tuple[tuple[str, Any], ...] = ()
@@ -214,7 +225,8 @@ class StudySpec:
             points.append(StudyPoint(
                 index=index, coords=coords, params=params, wall=settings["wall"],
                 selection=settings["selection"], profiles=self.profiles, profiles_sha256=sha,
-                run=self.run, invert_options=self.invert_options))
+                run=self.run, forces_options=self.forces_options,
+                invert_options=self.invert_options))
         return points
 
     def to_dict(self) -> dict[str, Any]:
@@ -224,7 +236,7 @@ class StudySpec:
             "mode": self.mode, "run": list(self.run), "outputs": list(self.outputs),
             "base": dict(self.base), "vary": {k: list(v) for k, v in self.vary},
             "wall": self.wall, "selection": self.selection, "profiles": self.profiles,
-            "invert": dict(self.invert_options),
+            "forces": dict(self.forces_options), "invert": dict(self.invert_options),
             "bootstrap": None if self.bootstrap is None else {
                 "samples": self.bootstrap.samples, "seed": self.bootstrap.seed,
                 "resample_halves": self.bootstrap.resample_halves,
@@ -374,6 +386,15 @@ def _parse(data: dict[str, Any], where: str, folder: Path, src: str | None) -> S
                 desc = ", ".join(f"{n}: {k}" for n, k in lengths.items())
                 raise StudyError(f"{where}: mode 'zip' needs lists of equal length ({desc})")
 
+    forces_table = _table(data, "forces", where)
+    for key, value in forces_table.items():
+        if key not in FORCES_OPTIONS:
+            raise StudyError(f"{where}: unknown key in [forces] {key!r}"
+                             f"{_did_you_mean(key, FORCES_OPTIONS)}; "
+                             f"allowed: {', '.join(FORCES_OPTIONS)}")
+        if value not in FORCES_OPTIONS[key] or type(value) is not type(FORCES_OPTIONS[key][0]):
+            allowed = ", ".join(repr(v) for v in FORCES_OPTIONS[key])
+            raise StudyError(f"{where}: [forces] {key}={value!r} is not one of {allowed}")
     invert_table = _table(data, "invert", where)
     if invert_table and "invert" not in run_t:
         raise StudyError(f"{where}: [invert] options given but 'invert' is not in run")
@@ -385,7 +406,8 @@ def _parse(data: dict[str, Any], where: str, folder: Path, src: str | None) -> S
         name=name.strip(), mode=mode, run=run_t, outputs=tuple(outputs),
         base=tuple(base.items()), vary=tuple(vary_items), wall=wall, selection=selection,
         profiles=profiles, description=study.get("description", ""),
-        reproduces=study.get("reproduces", ""), invert_options=tuple(invert_table.items()),
+        reproduces=study.get("reproduces", ""), forces_options=tuple(forces_table.items()),
+        invert_options=tuple(invert_table.items()),
         bootstrap=bootstrap, cluster=tuple(cluster_table.items()), source=src, _where=where)
     spec.points()  # every point's parameter set must be valid
     return spec
@@ -447,6 +469,7 @@ def _bootstrap_points(spec: StudySpec) -> list[StudyPoint]:
     points = [StudyPoint(index=0, coords=(("sample", -1),), params=base, wall=spec.wall,
                          selection=spec.selection, profiles=spec.profiles,
                          profiles_sha256=sha, run=spec.run,
+                         forces_options=spec.forces_options,
                          invert_options=spec.invert_options, halves=all_halves, sample=-1)]
     for i in range(bs.samples):
         halves = all_halves
@@ -456,8 +479,8 @@ def _bootstrap_points(spec: StudySpec) -> list[StudyPoint]:
         points.append(StudyPoint(
             index=i + 1, coords=(("sample", i),), params=base.replace(**changes),
             wall=spec.wall, selection=spec.selection, profiles=spec.profiles,
-            profiles_sha256=sha, run=spec.run, invert_options=spec.invert_options,
-            halves=halves, sample=i))
+            profiles_sha256=sha, run=spec.run, forces_options=spec.forces_options,
+            invert_options=spec.invert_options, halves=halves, sample=i))
     return points
 
 
@@ -474,10 +497,10 @@ def _file_sha256(path: str) -> str:
 def known_selections() -> tuple[str, ...]:
     """Selection-set names of endoforce.profile (or SPEC section 2's three, as a fallback)."""
     try:
-        from endoforce.profile import SELECTIONS
+        from endoforce.profile import selections
     except ImportError:
         return DEFAULT_SELECTIONS
-    return tuple(SELECTIONS)
+    return ("all", *selections())
 
 
 def _check_setting(name: str, value: Any, where: str) -> None:

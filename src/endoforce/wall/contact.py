@@ -38,8 +38,9 @@ def solve_contact(C: np.ndarray, d: np.ndarray, *, active0: np.ndarray | None = 
     SIAM J. Optim. 13, 865 (2002)): A = {j : F_j - c g_j > 0}, solve C_AA F_A = d_A, repeat
     until A is unchanged; then F >= 0 and g >= 0 hold exactly. Each step is a dense Cholesky
     solve on the active nodes. Should the active set cycle (it cannot for an M-matrix C; our C
-    is only SPD), the solution falls back to Lawson-Hanson NNLS, also an active-set method with
-    finite termination.
+    is only SPD, and near a singular punch edge the nodal forces of P3 alternate in sign), the
+    solution falls back to Lawson-Hanson NNLS, also an active-set method with finite
+    termination; ``method`` says which one answered.
 
     Parameters
     ----------
@@ -55,7 +56,9 @@ def solve_contact(C: np.ndarray, d: np.ndarray, *, active0: np.ndarray | None = 
     c = 1.0 / float(np.mean(np.diag(C)))
     scale = max(float(np.max(np.abs(d))), 1e-300)
     active = (d > 0) if active0 is None else np.asarray(active0, dtype=bool).copy()
-    for it in range(1, max_iter + 1):
+    seen = {active.tobytes()}
+    it = 0
+    for it in range(1, max_iter + 1):  # noqa: B007 (it is reported after the loop)
         F = np.zeros(n)
         if active.any():
             F[active] = sla.cho_solve(sla.cho_factor(C[np.ix_(active, active)]), d[active])
@@ -63,6 +66,9 @@ def solve_contact(C: np.ndarray, d: np.ndarray, *, active0: np.ndarray | None = 
         new = (F - c * g) > tol * c * scale
         if np.array_equal(new, active):
             return ContactSolution(F, np.where(active, 0.0, g), active, it, "active-set")
+        if new.tobytes() in seen:
+            break
+        seen.add(new.tobytes())
         active = new
     L = sla.cholesky(C, lower=True)
     F, _ = nnls(L.T, sla.solve_triangular(L, d, lower=True), maxiter=50 * n)
@@ -70,7 +76,7 @@ def solve_contact(C: np.ndarray, d: np.ndarray, *, active0: np.ndarray | None = 
     if np.min(g) < -1e-8 * scale:
         raise RuntimeError(f"contact solve failed: active set did not settle in {max_iter} "
                            f"steps and NNLS left a penetration of {-np.min(g):.3g} nm")
-    return ContactSolution(F, np.maximum(g, 0.0), F > 0, max_iter, "nnls")
+    return ContactSolution(F, np.maximum(g, 0.0), F > 0, it, "nnls")
 
 
 def facet_pressure(face: FaceNodes, force_pn: np.ndarray) -> np.ndarray:

@@ -33,6 +33,8 @@ from endoforce.wall.contact import ContactSolution, facet_pressure, pressure_on_
 H_CONTACT_DEFAULT_NM = 1.0
 #: Default netgen grading away from the contact face.
 GRADING_DEFAULT = 0.3
+#: Element formulations: "mixed" (Taylor-Hood u/p, locking-free, the default) or "displacement".
+FORMULATIONS = ("mixed", "displacement")
 
 
 @dataclass(frozen=True)
@@ -69,10 +71,14 @@ class ContinuumWallModel:
 def build_continuum_model(R_A_nm: float, h_M_nm: float, mu_M_mpa: float, K_M_mpa: float,
                           h_W_nm: float, E_W_mpa: float, nu_W: float, h_contact_nm: float,
                           order: int, maxh_nm: float | None = None,
-                          grading: float = GRADING_DEFAULT) -> ContinuumWallModel:
+                          grading: float = GRADING_DEFAULT, formulation: str = "mixed"
+                          ) -> ContinuumWallModel:
     """Mesh, assemble and condense both layers (pure; cached on its hashable arguments)."""
     if order < 2:
         raise ValueError(f"element order {order} must be >= 2 (P1 locks at nu_W ~ 0.5)")
+    if formulation not in FORMULATIONS:
+        raise ValueError(f"formulation {formulation!r} is not one of {', '.join(FORMULATIONS)}")
+    mixed = formulation == "mixed"
     t0 = time.perf_counter()
     mesh = fe.build_layers_mesh(R_A_nm, h_M_nm, h_W_nm, h_contact_nm, maxh_nm=maxh_nm,
                                 grading=grading)
@@ -84,9 +90,11 @@ def build_continuum_model(R_A_nm: float, h_M_nm: float, mu_M_mpa: float, K_M_mpa
     membrane = fe.condense_body(mesh, fe.MEMBRANE, mu_M, lam_M, order, face, 0.0,
                                 dirichlet_r=f"{fe.AXIS}|{fe.OUTER}|{fe.MBOTTOM}",
                                 dirichlet_z=fe.MBOTTOM, prescribed=bottom,
-                                prescribed_boundary=fe.MBOTTOM, prescribed_z_nm=-h_M_nm)
+                                prescribed_boundary=fe.MBOTTOM, prescribed_z_nm=-h_M_nm,
+                                mixed=mixed)
     wall = fe.condense_body(mesh, fe.WALL, mu_W, lam_W, order, face, 0.0,
-                            dirichlet_r=f"{fe.AXIS}|{fe.OUTER}", dirichlet_z=fe.WTOP)
+                            dirichlet_r=f"{fe.AXIS}|{fe.OUTER}", dirichlet_z=fe.WTOP,
+                            mixed=mixed)
     C = membrane.compliance_nm_per_pn + wall.compliance_nm_per_pn
     stiffness = float(np.sum(np.linalg.solve(C, np.ones(face.r_nm.size))))
     info = {
@@ -99,6 +107,7 @@ def build_continuum_model(R_A_nm: float, h_M_nm: float, mu_M_mpa: float, K_M_mpa
         "n_elements": int(mesh.ne),
         "h_contact_nm": h_contact_nm,
         "order": order,
+        "formulation": formulation,
         "t_mesh_s": t_mesh,
         "t_assemble_s": membrane.info["t_assemble_s"] + wall.info["t_assemble_s"],
         "t_condense_s": membrane.info["t_condense_s"] + wall.info["t_condense_s"],
@@ -112,13 +121,14 @@ def build_continuum_model(R_A_nm: float, h_M_nm: float, mu_M_mpa: float, K_M_mpa
 
 
 def model_for(params: Params, *, h_contact_nm: float = H_CONTACT_DEFAULT_NM, order: int = 2,
-              maxh_nm: float | None = None, grading: float = GRADING_DEFAULT
-              ) -> ContinuumWallModel:
+              maxh_nm: float | None = None, grading: float = GRADING_DEFAULT,
+              formulation: str = "mixed") -> ContinuumWallModel:
     """The (cached) condensed model for the wall/membrane parameters of ``params``."""
     return build_continuum_model(float(params.R_A), float(params.h_M), float(params.mu_M),
                                  float(params.K_M_eff), float(params.h_W), float(params.E_W),
                                  float(params.nu_W), float(h_contact_nm), int(order),
-                                 None if maxh_nm is None else float(maxh_nm), float(grading))
+                                 None if maxh_nm is None else float(maxh_nm), float(grading),
+                                 str(formulation))
 
 
 @dataclass(frozen=True)
@@ -174,8 +184,8 @@ def balance_turgor(C: np.ndarray, closure_nm: np.ndarray, target_force_pn: float
 def solve_continuum_wall(w: Callable[[np.ndarray], np.ndarray], params: Params,
                          r_nm: np.ndarray, *, h_contact_nm: float = H_CONTACT_DEFAULT_NM,
                          order: int = 2, maxh_nm: float | None = None,
-                         grading: float = GRADING_DEFAULT, xtol_nm: float = 1e-11
-                         ) -> WallResult:
+                         grading: float = GRADING_DEFAULT, formulation: str = "mixed",
+                         xtol_nm: float = 1e-11) -> WallResult:
     """Continuum wall reaction f_W(r) with delta from eq. 13 (SPEC section 5).
 
     int_0^R_A 2 pi r P0 dr = -int 2 pi r f_W dr over the whole contact region, f_W = -p <= 0,
@@ -189,6 +199,7 @@ def solve_continuum_wall(w: Callable[[np.ndarray], np.ndarray], params: Params,
     h_contact_nm : element size on the contact face.
     order : polynomial order of the elements (>= 2).
     maxh_nm, grading : mesh coarsening away from the contact face.
+    formulation : "mixed" (Taylor-Hood u/p, does not lock at nu_W = 0.49) or "displacement".
     xtol_nm : brentq tolerance on delta.
 
     Returns
@@ -209,7 +220,7 @@ def solve_continuum_wall(w: Callable[[np.ndarray], np.ndarray], params: Params,
     with threadpool_limits(limits=1, user_api="blas"):
         hits = build_continuum_model.cache_info().hits
         model = model_for(params, h_contact_nm=h_contact_nm, order=order, maxh_nm=maxh_nm,
-                          grading=grading)
+                          grading=grading, formulation=formulation)
         cached = build_continuum_model.cache_info().hits > hits
         t_model = time.perf_counter() - t0
 

@@ -45,7 +45,8 @@ def lame_from_bulk(mu_mpa: float, K_mpa: float) -> tuple[float, float]:
 
 
 def build_layers_mesh(R_nm: float, h_below_nm: float, h_above_nm: float, h_contact_nm: float,
-                      *, refine_to_nm: float | None = None, h_below_body_nm: float | None = None,
+                      *, refine_to_nm: float | None = None, vertices_at_nm: tuple[float, ...] = (),
+                      h_below_body_nm: float | None = None,
                       maxh_nm: float | None = None, grading: float = 0.3):
     """Netgen mesh of the two flat layers, ``h_contact_nm`` on the contact face, graded away.
 
@@ -57,6 +58,7 @@ def build_layers_mesh(R_nm: float, h_below_nm: float, h_above_nm: float, h_conta
     h_contact_nm : element size on the contact face z = 0.
     refine_to_nm : refine the contact face only on 0 <= r <= refine_to_nm (a mesh vertex is put
         there); None refines the whole face.
+    vertices_at_nm : further radii where the contact face gets a mesh vertex (e.g. a punch edge).
     h_below_body_nm : element size inside the lower layer (default 2 h_contact).
     maxh_nm : largest element (default max(R, h_above) / 5).
     grading : netgen grading (smaller = slower growth away from the refined face).
@@ -72,10 +74,13 @@ def build_layers_mesh(R_nm: float, h_below_nm: float, h_above_nm: float, h_conta
                          f"h_above={h_above_nm}, h_contact={h_contact_nm} (nm, must be > 0)")
     if refine_to_nm is not None and not 0 < refine_to_nm < R_nm:
         raise ValueError(f"refine_to_nm={refine_to_nm} must lie inside (0, R={R_nm})")
-    cuts = [0.0, R_nm] if refine_to_nm is None else [0.0, refine_to_nm, R_nm]
+    if any(not 0 < v < R_nm for v in vertices_at_nm):
+        raise ValueError(f"vertices_at_nm={vertices_at_nm} must lie inside (0, R={R_nm})")
+    fine_to = R_nm if refine_to_nm is None else refine_to_nm
+    cuts = sorted({0.0, R_nm, fine_to, *map(float, vertices_at_nm)})
     faces = []
-    for k, (r0, r1) in enumerate(zip(cuts[:-1], cuts[1:], strict=True)):
-        fine = k == 0
+    for r0, r1 in zip(cuts[:-1], cuts[1:], strict=True):
+        fine = r1 <= fine_to
         layers = [(WALL, 0.0, h_above_nm, WTOP)]
         if h_below_nm > 0:
             layers.append((MEMBRANE, -h_below_nm, 0.0, MBOTTOM))
@@ -211,21 +216,32 @@ class CondensedBody:
 def condense_body(mesh, region: str, mu_mpa: float, lam_mpa: float, order: int,
                   face: FaceNodes, face_z_nm: float, *, dirichlet_r: str, dirichlet_z: str,
                   prescribed: FaceNodes | None = None, prescribed_boundary: str | None = None,
-                  prescribed_z_nm: float = 0.0) -> CondensedBody:
+                  prescribed_z_nm: float = 0.0, mixed: bool = False) -> CondensedBody:
     """Assemble axisymmetric linear elasticity on ``region`` and condense onto the contact face.
 
     Weak form (SPEC section 5): int [2 mu eps:eps + lambda (tr eps)^2] 2 pi r dr dz with
     eps = (du_r/dr, u_r/r, du_z/dz, (du_r/dz + du_z/dr)/2) in (r, theta, z); forces in pN.
     ``dirichlet_r`` / ``dirichlet_z``: boundaries ("a|b") where u_r / u_z are held; u_z on
     ``prescribed_boundary`` is the prescribed (non-homogeneous) one, every other held value 0.
+
+    ``mixed=True``: displacement-pressure (Taylor-Hood P``order`` / P``order-1``) form, which
+    does not lock as nu -> 1/2: int 2 mu eps:eps - p tr eps(v) - q tr eps(u) - p q / lambda; the
+    pressure is condensed out with everything else (the matrix is quasi-definite, so the
+    LDL^T factorisation needs no pivoting).
     """
     import ngsolve as ng
 
     t0 = time.perf_counter()
     Vr = ng.Compress(ng.H1(mesh, order=order, definedon=region, dirichlet=dirichlet_r))
     Vz = ng.Compress(ng.H1(mesh, order=order, definedon=region, dirichlet=dirichlet_z))
-    X = ng.FESpace([Vr, Vz])
-    (ur, uz), (vr, vz) = X.TnT()
+    spaces = [Vr, Vz]
+    if mixed:
+        if not lam_mpa > 0:
+            raise ValueError(f"mixed form needs lambda > 0 (got {lam_mpa} MPa)")
+        spaces.append(ng.Compress(ng.H1(mesh, order=order - 1, definedon=region)))
+    X = ng.FESpace(spaces)
+    trial, test = X.TnT()
+    ur, uz, vr, vz = trial[0], trial[1], test[0], test[1]
     r = ng.x
 
     def strain(a_r, a_z):
@@ -234,8 +250,13 @@ def condense_body(mesh, region: str, mu_mpa: float, lam_mpa: float, order: int,
 
     e_u, e_v = strain(ur, uz), strain(vr, vz)
     tr_u, tr_v = e_u[0] + e_u[1] + e_u[2], e_v[0] + e_v[1] + e_v[2]
-    energy = (2 * mu_mpa * (e_u[0] * e_v[0] + e_u[1] * e_v[1] + e_u[2] * e_v[2]
-                            + 2 * e_u[3] * e_v[3]) + lam_mpa * tr_u * tr_v)
+    energy = 2 * mu_mpa * (e_u[0] * e_v[0] + e_u[1] * e_v[1] + e_u[2] * e_v[2]
+                           + 2 * e_u[3] * e_v[3])
+    if mixed:
+        p, q = trial[2], test[2]
+        energy += -p * tr_v - q * tr_u - p * q / lam_mpa
+    else:
+        energy += lam_mpa * tr_u * tr_v
     a = ng.BilinearForm(X, symmetric=False)
     a += energy * 2 * np.pi * r * ng.dx(definedon=mesh.Materials(region),
                                         bonus_intorder=1)
