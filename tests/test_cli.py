@@ -16,6 +16,11 @@ def run(*args):
     return runner.invoke(app, [str(a) for a in args])
 
 
+def text(res) -> str:
+    """The output with rich's line wrapping undone."""
+    return " ".join(res.output.split())
+
+
 def test_forces_spring_writes_the_contract(tmp_path):
     res = run("forces", "--wall", "spring", "--out", tmp_path)
     assert res.exit_code == 0, res.output
@@ -56,7 +61,7 @@ def test_polynomial_f_M_option(tmp_path):
 def test_bad_parameters_exit_nonzero_with_a_message(tmp_path, args, message):
     res = run("forces", "--wall", "spring", "--out", tmp_path, *args)
     assert res.exit_code == 2
-    assert message in res.output.replace("\n", " ")
+    assert message in text(res)
 
 
 @pytest.mark.parametrize("content, message", [
@@ -70,10 +75,10 @@ def test_bad_profile_files_exit_nonzero(tmp_path, content, message):
     f.write_text(content)
     res = run("forces", "--wall", "spring", "--profiles", f, "--out", tmp_path / "o")
     assert res.exit_code == 2, res.output
-    assert message in res.output.replace("\n", " ")
+    assert message in text(res)
 
 
 def test_missing_profile_file(tmp_path):
     res = run("forces", "--wall", "spring", "--profiles", tmp_path / "nope.csv", "--out",
               tmp_path)
-    assert res.exit_code == 2 and "no such profile file" in res.output.replace("\n", " ")
+    assert res.exit_code == 2 and "no such profile file" in text(res)
