@@ -59,25 +59,36 @@ def coat_figure(balance: ForceBalance) -> Figure:
 
 def forces_figure(balance: ForceBalance, others: Sequence[tuple[str, ForceBalance]] = (),
                   no_coat: ForceBalance | None = None) -> Figure:
-    """Force balance like the paper's Fig. 6: -(P0+f_W), -(P0+f_W+f_M), f_A with and without the
-    coat, and any other balances (e.g. the spring bed) for comparison."""
-    fig, ax = plt.subplots(figsize=(6.0, 4.0), constrained_layout=True)
-    r, P0 = balance.r_nm, balance.P0_mpa
-    ax.plot(r, -(P0 + balance.f_W_mpa), "C0", label=r"$-(P_0+f_W)$")
-    ax.plot(r, -(P0 + balance.f_W_mpa + balance.f_M_mpa), "C1",
-            label=r"$-(P_0+f_W+f_M)$")
-    ax.plot(r, balance.f_A_mpa, "k", lw=2, label=r"$f_A$ (with coat)")
+    """Force balance like the paper's Fig. 6 (top): -(P0+f_W), -(P0+f_W+f_M), f_A with and
+    without the coat, and other balances (e.g. the spring bed); its parts f_W, f_M, f_CGP
+    (bottom). The axis point, where f_CGP holds a cell average of its 1/r term, is not drawn."""
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(6.0, 6.4), sharex=True,
+                                  gridspec_kw={"height_ratios": [3, 2]},
+                                  constrained_layout=True)
+    sl = slice(1, None)
+    r, P0 = balance.r_nm[sl], balance.P0_mpa
+    f_W, f_M, f_CGP = balance.f_W_mpa[sl], balance.f_M_mpa[sl], balance.f_CGP_mpa[sl]
+    ax.plot(r, -(P0 + f_W), "C0", label=r"$-(P_0+f_W)$")
+    ax.plot(r, -(P0 + f_W + f_M), "C1", label=r"$-(P_0+f_W+f_M)$")
+    ax.plot(r, balance.f_A_mpa[sl], "k", lw=2, label=r"$f_A$ (with coat)")
     if no_coat is not None:
-        ax.plot(no_coat.r_nm, no_coat.f_A_mpa, "k--", lw=1, label=r"$f_A$ without coat")
+        ax.plot(no_coat.r_nm[sl], no_coat.f_A_mpa[sl], "k--", lw=1, label=r"$f_A$ without coat")
     for label, other in others:
-        ax.plot(other.r_nm, other.f_A_mpa, ":", lw=1.5, label=label)
-    ax.axhline(0, color="0.6", lw=0.6)
-    ax.axvline(balance.R_W_nm, color="0.5", ls="--", lw=0.8)
-    ax.text(balance.R_W_nm, ax.get_ylim()[1] * 0.9,
-            f" $R_W$={balance.R_W_nm:.1f} nm\n $F_A$={balance.F_A_pN:.0f} pN", fontsize=8)
-    ax.set(xlabel="r (nm)", ylabel="force density (MPa)",
+        ax.plot(other.r_nm[sl], other.f_A_mpa[sl], ":", lw=1.5,
+                label=f"{label} ($R_W$={other.R_W_nm:.1f} nm, $F_A$={other.F_A_pN:.0f} pN)")
+    for a in (ax, ax2):
+        a.axhline(0, color="0.6", lw=0.6)
+        a.axvline(balance.R_W_nm, color="0.5", ls="--", lw=0.8)
+    ax.text(0.02, 0.95, f"$R_W$ = {balance.R_W_nm:.1f} nm\n$F_A$ = {balance.F_A_pN:.0f} pN",
+            transform=ax.transAxes, va="top", fontsize=9)
+    ax.set(ylabel="force density (MPa)",
            title=f"Required actin force ({balance.wall.model} wall)")
     ax.legend(fontsize=7, loc="lower right")
+    ax2.plot(r, f_W, "C0", label=r"$f_W$")
+    ax2.plot(r, f_M, "C1", label=r"$f_M$")
+    ax2.plot(r, f_CGP, "C2", label=r"$f_{CGP}$")
+    ax2.set(xlabel="r (nm)", ylabel="MPa")
+    ax2.legend(fontsize=7, loc="lower right")
     return fig
 
 
