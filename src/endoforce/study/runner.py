@@ -13,6 +13,7 @@ import os
 import socket
 import time
 import traceback
+from collections import deque
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from datetime import UTC, datetime
@@ -205,14 +206,28 @@ def _run_synchronous(todo: list[StudyPoint], point_fn: PointFunction,
 def _run_distributed(todo: list[StudyPoint], point_fn: PointFunction,
                      advance: Callable[[dict[str, Any]], None], spec: StudySpec,
                      scheduler: Any, n_workers: int | None) -> None:
+    """Keep exactly one point per worker thread in flight: a dying worker then takes only its
+    running point with it, the queue balances itself, and Ctrl-C has little to cancel."""
     from distributed import as_completed
 
+    queue = deque(todo)
+    running: dict[Any, StudyPoint] = {}
     with _client(scheduler, n_workers, spec) as client:
-        futures = {client.submit(execute_point, point_fn, p, key=f"endoforce-point-{p.key}",
-                                 pure=False): p for p in todo}
+        pending = as_completed()
+
+        def top_up() -> None:
+            limit = max(1, sum(client.nthreads().values()))
+            while queue and len(running) < limit:
+                p = queue.popleft()
+                fut = client.submit(execute_point, point_fn, p,
+                                    key=f"endoforce-point-{p.key}", pure=False)
+                running[fut] = p
+                pending.add(fut)
+
         try:
-            for fut in as_completed(list(futures)):
-                p = futures.pop(fut)
+            top_up()
+            for fut in pending:
+                p = running.pop(fut)
                 try:
                     record = fut.result()
                 except Exception as exc:  # a killed worker, a lost connection, ...
@@ -221,14 +236,16 @@ def _run_distributed(todo: list[StudyPoint], point_fn: PointFunction,
                                   traceback=traceback.format_exc())
                 fut.release()
                 advance(record)
+                top_up()
         finally:
-            if futures:
-                client.cancel(list(futures))
+            if running:
+                client.cancel(list(running))
 
 
 @contextlib.contextmanager
 def _client(scheduler: Any, n_workers: int | None, spec: StudySpec) -> Iterator[Any]:
     """A distributed Client for ``scheduler``; clusters created here are closed on exit."""
+    import dask
     from distributed import Client, LocalCluster
 
     if isinstance(scheduler, Client):
@@ -236,9 +253,12 @@ def _client(scheduler: Any, n_workers: int | None, spec: StudySpec) -> Iterator[
         return
     cluster = None
     if scheduler is None:
-        cluster = LocalCluster(n_workers=n_workers or usable_cores(), threads_per_worker=1,
-                               processes=True, dashboard_address=None,
-                               env=dict(SINGLE_THREAD_ENV))
+        # Points are long and uniform: hand each worker one at a time, so that a dying worker
+        # takes only its running point with it and the queue balances itself.
+        with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
+            cluster = LocalCluster(n_workers=n_workers or usable_cores(), threads_per_worker=1,
+                                   processes=True, dashboard_address=None,
+                                   env=dict(SINGLE_THREAD_ENV))
         client = Client(cluster)
     elif isinstance(scheduler, str) and scheduler.lower() in JOBQUEUE_KINDS:
         cluster = make_jobqueue_cluster(scheduler.lower(), dict(spec.cluster))

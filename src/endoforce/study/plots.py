@@ -1,0 +1,127 @@
+"""Figures of a study: each output against each varied parameter; bands for bootstrap studies.
+
+Reads results.nc only (plotting imports results, never the reverse). Uses matplotlib's
+object API (no pyplot state), so it is safe in workers and in tests.
+"""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from endoforce.study.results import CURVES, RESULTS_NC
+
+#: At most this many lines (combinations of the other grid dimensions) per figure.
+MAX_LINES = 12
+
+
+def plot_study(out_dir: str | Path) -> list[Path]:
+    """Draw every output against every varied parameter into out_dir/plots/; returns the PNGs."""
+    import xarray as xr
+
+    out = Path(out_dir)
+    plots = out / "plots"
+    plots.mkdir(exist_ok=True)
+    with xr.open_dataset(out / RESULTS_NC, engine="h5netcdf") as ds:
+        ds = ds.load()
+    if ds.attrs.get("mode") == "bootstrap":
+        return _plot_bootstrap(ds, plots)
+    outputs = [v for v in ds.data_vars if v not in ("status", "wall_time_s")]
+    if ds.attrs.get("mode") == "zip":
+        varied = [c for c in ds.coords if c != "point"]
+    else:
+        varied = list(ds.dims)
+    paths = []
+    for output in outputs:
+        for dim in varied:
+            paths.append(_plot_one(ds, output, dim, varied, plots))
+    return paths
+
+
+def _label(ds: Any, name: str) -> str:
+    unit = ds[name].attrs.get("units", "")
+    return f"{name} [{unit}]" if unit and unit != "1" else name
+
+
+def _plot_one(ds: Any, output: str, dim: str, varied: list[str], plots: Path) -> Path:
+    fig = Figure(figsize=(5.0, 3.6), layout="constrained")
+    ax = fig.add_subplot()
+    x = ds[dim].values
+    categorical = x.dtype.kind in "US"
+    if ds.attrs.get("mode") == "zip":
+        lines = [({}, ds[output].values, x)]
+    else:
+        others = [d for d in varied if d != dim]
+        combos = list(itertools.product(*(range(ds.sizes[d]) for d in others)))[:MAX_LINES]
+        lines = []
+        for combo in combos:
+            sel = dict(zip(others, combo, strict=True))
+            label = {d: ds[d].values[i] for d, i in sel.items()}
+            lines.append((label, ds[output].isel(sel).values, x))
+    for label, y, xs in lines:
+        text = ", ".join(f"{k}={_short(v)}" for k, v in label.items()) or None
+        xs_plot = np.arange(len(xs)) if categorical else xs
+        order = np.arange(len(xs)) if categorical else np.argsort(xs)
+        ax.plot(xs_plot[order], np.asarray(y)[order], "o-", label=text)
+    if categorical:
+        ax.set_xticks(np.arange(len(x)), [str(v) for v in x])
+    ax.set_xlabel(_label(ds, dim))
+    ax.set_ylabel(_label(ds, output))
+    ax.set_title(f"{ds.attrs.get('study', '')}: {output} vs {dim}", fontsize=9)
+    if len(lines) > 1:
+        ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    path = plots / f"{output}_vs_{dim}.png"
+    fig.savefig(path, dpi=120)
+    return path
+
+
+def _short(v: Any) -> str:
+    return f"{v:.4g}" if isinstance(v, (float, np.floating)) else str(v)
+
+
+def _plot_bootstrap(ds: Any, plots: Path) -> list[Path]:
+    paths = []
+    pct = ds["percentile"].values
+    scalars = [v[: -len("_band")] for v in ds.data_vars
+               if v.endswith("_band") and v[: -len("_band")] not in CURVES]
+    for name in scalars:
+        fig = Figure(figsize=(5.0, 3.6), layout="constrained")
+        ax = fig.add_subplot()
+        values = ds[name].values
+        values = values[np.isfinite(values)]
+        if values.size:
+            ax.hist(values, bins=min(30, max(5, values.size // 5)), color="0.7")
+        band = ds[f"{name}_band"].values
+        for q, v, style in zip(pct, band, (":", "-", ":"), strict=True):
+            ax.axvline(v, color="k", ls=style, label=f"{q:g}%: {v:.4g}")
+        ax.axvline(float(ds[f"{name}_nominal"]), color="C3", label="nominal")
+        ax.set_xlabel(_label(ds, name))
+        ax.set_ylabel("samples")
+        ax.legend(fontsize=7)
+        path = plots / f"{name}_bootstrap.png"
+        fig.savefig(path, dpi=120)
+        paths.append(path)
+    for name in CURVES:
+        if name not in ds:
+            continue
+        fig = Figure(figsize=(5.0, 3.6), layout="constrained")
+        ax = fig.add_subplot()
+        r = ds["r_nm"].values
+        band = ds[f"{name}_band"].values
+        ax.fill_between(r, band[0], band[2], color="C0", alpha=0.3,
+                        label=f"{pct[0]:g}-{pct[2]:g}%")
+        ax.plot(r, band[1], color="C0", label="median")
+        ax.plot(r, ds[f"{name}_nominal"].values, color="C3", ls="--", label="nominal")
+        ax.axhline(0.0, color="0.5", lw=0.5)
+        ax.set_xlabel("r [nm]")
+        ax.set_ylabel(_label(ds, name))
+        ax.legend(fontsize=7)
+        path = plots / f"{name}_band.png"
+        fig.savefig(path, dpi=120)
+        paths.append(path)
+    return paths

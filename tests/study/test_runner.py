@@ -1,0 +1,202 @@
+"""Study runner in-process (scheduler="synchronous"): records, failures, resume, tables, NetCDF,
+the inversion stage and the bootstrap bands."""
+
+from __future__ import annotations
+
+import csv
+import json
+import sys
+import types
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+from tests.study._study_fakes import CountingPoint, calls_by_key
+
+from endoforce.study import (
+    evaluate_point,
+    load_bands,
+    load_study,
+    plot_study,
+    run_study,
+)
+
+PROFILES = Path(__file__).resolve().parents[2] / "examples" / "synthetic_profiles.csv"
+
+
+def sweep(**study):
+    return {"study": {"name": "fake", "wall": "spring", **study},
+            "vary": {"P0": [0.2, 0.5, 1.0], "E_W": [55.0, 110.0]}}
+
+
+def test_failing_point_is_recorded_and_the_rest_finish(tmp_path):
+    fn = CountingPoint(str(tmp_path / "calls"), fail_P0=(0.5,))
+    res = run_study(sweep(), tmp_path / "out", scheduler="synchronous", point_fn=fn,
+                    progress=False)
+    assert (res.n_points, res.n_ok, res.n_failed) == (6, 4, 2)
+    rows = list(csv.DictReader(open(res.results_csv)))
+    assert [r["status"] for r in rows] == ["ok", "ok", "error", "error", "ok", "ok"]
+    assert rows[2]["error"] == "RuntimeError: injected failure at P0=0.5"
+    assert float(rows[5]["F_A_pN"]) == 1000.0 * 1.0 + 110.0
+    failed = json.loads((tmp_path / "out" / "points" / f"{rows[2]['key']}.json").read_text())
+    assert failed["status"] == "error" and "Traceback" in failed["traceback"]
+    assert "injected failure" in failed["traceback"]
+
+
+def test_rerun_skips_finished_points_and_retries_failed_ones(tmp_path):
+    calls = tmp_path / "calls"
+    out = tmp_path / "out"
+    run_study(sweep(), out, scheduler="synchronous", progress=False,
+              point_fn=CountingPoint(str(calls), fail_P0=(0.5,)))
+    res = run_study(sweep(), out, scheduler="synchronous", progress=False,
+                    point_fn=CountingPoint(str(calls)))
+    assert (res.n_skipped, res.n_computed, res.n_ok, res.n_failed) == (4, 2, 6, 0)
+    counts = calls_by_key(calls)
+    keys = {p.key: p for p in load_study(sweep()).points()}
+    assert {k: counts[k] for k in keys} == {
+        k: (2 if p.params.P0 == 0.5 else 1) for k, p in keys.items()}
+    third = run_study(sweep(), out, scheduler="synchronous", progress=False,
+                      point_fn=CountingPoint(str(calls)))
+    assert third.n_computed == 0 and sum(calls_by_key(calls).values()) == 8
+
+
+def test_extending_a_sweep_computes_only_the_new_points(tmp_path):
+    calls, out = tmp_path / "calls", tmp_path / "out"
+    run_study(sweep(), out, scheduler="synchronous", progress=False,
+              point_fn=CountingPoint(str(calls)))
+    bigger = sweep()
+    bigger["vary"]["P0"] = [0.2, 0.5, 1.0, 0.35]
+    res = run_study(bigger, out, scheduler="synchronous", progress=False,
+                    point_fn=CountingPoint(str(calls)))
+    assert (res.n_skipped, res.n_computed) == (6, 2)
+    rows = list(csv.DictReader(open(res.results_csv)))
+    assert len(rows) == 8  # the table holds this study's points only
+
+
+def test_dataset_has_parameters_as_coordinates_with_units(tmp_path):
+    res = run_study(sweep(), tmp_path / "out", scheduler="synchronous", progress=False,
+                    point_fn=CountingPoint(str(tmp_path / "calls"), fail_P0=(0.5,)))
+    with xr.open_dataset(res.results_nc, engine="h5netcdf") as ds:
+        assert ds["F_A_pN"].dims == ("P0", "E_W")
+        assert ds["P0"].attrs["units"] == "MPa" and ds["E_W"].attrs["units"] == "MPa"
+        assert ds["F_A_pN"].attrs["units"] == "pN" and ds["R_W_nm"].attrs["units"] == "nm"
+        np.testing.assert_allclose(ds["F_A_pN"].sel(P0=1.0).values, [1055.0, 1110.0])
+        assert np.isnan(ds["F_A_pN"].sel(P0=0.5)).all()
+        assert ds["status"].sel(P0=0.5, E_W=55.0).item() == "error"
+        assert ds.attrs["study"] == "fake" and ds.attrs["wall"] == "spring"
+    pngs = plot_study(tmp_path / "out")
+    assert {p.name for p in pngs} == {"F_A_pN_vs_P0.png", "F_A_pN_vs_E_W.png",
+                                     "R_W_nm_vs_P0.png", "R_W_nm_vs_E_W.png"}
+    assert all(p.stat().st_size > 1000 for p in pngs)
+
+
+def test_zip_study_dataset_has_a_point_dimension(tmp_path):
+    spec = {"study": {"name": "z", "mode": "zip", "wall": "spring"},
+            "vary": {"P0": [0.2, 0.5], "cgp_variant": ["tanh", "gaussian"]}}
+    res = run_study(spec, tmp_path / "out", scheduler="synchronous", progress=False,
+                    point_fn=CountingPoint(str(tmp_path / "calls")))
+    with xr.open_dataset(res.results_nc, engine="h5netcdf") as ds:
+        assert ds["F_A_pN"].dims == ("point",)
+        assert list(ds["cgp_variant"].values) == ["tanh", "gaussian"]
+    assert len(plot_study(tmp_path / "out")) == 4
+
+
+def test_default_point_function_runs_the_spring_bed_forces(tmp_path):
+    spec = {"study": {"name": "turgor", "wall": "spring",
+                      "outputs": ["F_A_pN", "R_W_nm", "peak_pull_mpa"]},
+            "vary": {"P0": [0.5, 1.0]}}
+    res = run_study(spec, tmp_path / "out", scheduler="synchronous", progress=False)
+    assert res.n_ok == 2
+    from endoforce.balance import compute_forces
+    from endoforce.params import Params
+
+    direct = compute_forces(Params(P0=1.0), wall="spring")
+    rows = list(csv.DictReader(open(res.results_csv)))
+    assert float(rows[1]["F_A_pN"]) == pytest.approx(direct.F_A_pN, rel=1e-12)
+    assert float(rows[1]["R_W_nm"]) == pytest.approx(direct.R_W_nm, rel=1e-12)
+    # doubling turgor needs more pull (SPEC section 9: F_A grows with P0)
+    assert float(rows[1]["F_A_pN"]) > float(rows[0]["F_A_pN"])
+
+
+def test_invert_stage_calls_the_inversion_with_the_required_force(tmp_path, monkeypatch):
+    seen = []
+
+    def fake_invert(r_nm, f_target_mpa, params, **options):
+        seen.append((float(params.Z_p), options, float(np.min(f_target_mpa))))
+        return types.SimpleNamespace(E_A=0.1 + params.Z_p / 1000, hole_radius_nm=47.5,
+                                     r_nm=r_nm, g=(r_nm > 47.5).astype(float))
+
+    fake = types.ModuleType("endoforce.inverse")
+    fake.invert = fake_invert
+    monkeypatch.setitem(sys.modules, "endoforce.inverse", fake)
+    spec = {"study": {"name": "zp", "wall": "spring", "run": ["forces", "invert"],
+                      "outputs": ["F_A_pN", "E_A", "hole_radius_nm"]},
+            "invert": {"method": "paper"}, "vary": {"Z_p": [15.0, 40.0]}}
+    res = run_study(spec, tmp_path / "out", scheduler="synchronous", progress=False)
+    assert res.n_ok == 2, res.failures
+    assert [s[:2] for s in seen] == [(15.0, {"method": "paper"}), (40.0, {"method": "paper"})]
+    assert all(s[2] < 0 for s in seen)  # the target is f_A, which pulls at the centre
+    rows = list(csv.DictReader(open(res.results_csv)))
+    assert [float(r["E_A"]) for r in rows] == pytest.approx([0.115, 0.14])
+    assert [float(r["hole_radius_nm"]) for r in rows] == [47.5, 47.5]
+
+
+def test_bootstrap_samples_are_deterministic_and_bands_are_percentiles(tmp_path):
+    spec = {"study": {"name": "u", "mode": "bootstrap", "wall": "spring"},
+            "bootstrap": {"samples": 200, "seed": 7, "resample": "none",
+                          "sample": {"P0": [0.0, 1.0]}}}
+    pts = load_study(spec).points()
+    assert [p.key for p in pts] == [p.key for p in load_study(spec).points()]
+    res = run_study(spec, tmp_path / "out", scheduler="synchronous", progress=False,
+                    point_fn=CountingPoint(str(tmp_path / "calls")))
+    assert res.n_ok == 201
+    bands = load_bands(tmp_path / "out")["outputs"]["R_W_nm"]
+    # R_W = 40 + 10 P0 with P0 ~ U(0, 1): 5/50/95 % = 40.5 / 45 / 49.5; sampling error of a
+    # 200-sample percentile is ~ sqrt(p(1-p)/n) * 10 = 0.15 (5 %) and 0.35 (50 %): allow 3x.
+    assert bands["low"] == pytest.approx(40.5, abs=0.46)
+    assert bands["median"] == pytest.approx(45.0, abs=1.06)
+    assert bands["high"] == pytest.approx(49.5, abs=0.46)
+    assert bands["nominal"] == pytest.approx(45.0)  # the nominal point uses the base P0 = 0.5
+
+
+def test_bootstrap_resamples_the_selected_halves_with_replacement(tmp_path):
+    spec = {"study": {"name": "u", "mode": "bootstrap", "wall": "spring",
+                      "profiles": str(PROFILES), "selection": "outlier_rejection",
+                      "outputs": ["F_A_pN", "R_W_nm", "beta_per_nm2"]},
+            "bootstrap": {"samples": 12, "seed": 3, "sample": {"P0": [0.4, 0.6]}}}
+    pts = load_study(spec).points()
+    n = len(pts[0].halves)
+    assert n == 10  # SPEC section 2: the Outlier Rejection set keeps 3 x 2 + 4 x 1 halves
+    assert pts[0].halves == tuple(range(n))
+    assert all(len(p.halves) == n and max(p.halves) < n for p in pts[1:])
+    assert any(len(set(p.halves)) < n for p in pts[1:])  # with replacement
+    res = run_study(spec, tmp_path / "out", scheduler="synchronous", progress=False,
+                    point_fn=evaluate_point)
+    assert res.n_ok == 13, res.failures
+    with xr.open_dataset(res.results_nc, engine="h5netcdf") as ds:
+        assert ds["f_A_mpa_band"].dims == ("percentile", "r_nm")
+        lo, mid, hi = ds["f_A_mpa_band"].values
+        assert np.all(lo <= mid + 1e-12) and np.all(mid <= hi + 1e-12)
+        assert np.ptp(ds["beta_per_nm2"].values) > 0  # resampling changes the fitted shape
+        assert ds["P0"].attrs["units"] == "MPa"
+    names = {p.name for p in plot_study(tmp_path / "out")}
+    assert {"F_A_pN_bootstrap.png", "R_W_nm_bootstrap.png", "f_A_mpa_band.png"} <= names
+
+
+def test_interrupt_keeps_finished_points_and_writes_partial_results(tmp_path):
+    class Interrupting(CountingPoint):
+        def __call__(self, point):
+            if point.index == 3:
+                raise KeyboardInterrupt
+            return super().__call__(point)
+
+    fn = Interrupting(str(tmp_path / "calls"))
+    with pytest.raises(KeyboardInterrupt, match="3 of 6 points finished"):
+        run_study(sweep(), tmp_path / "out", scheduler="synchronous", point_fn=fn,
+                  progress=False)
+    rows = list(csv.DictReader(open(tmp_path / "out" / "results.csv")))
+    assert [r["status"] for r in rows] == ["ok", "ok", "ok", "missing", "missing", "missing"]
+    res = run_study(sweep(), tmp_path / "out", scheduler="synchronous", progress=False,
+                    point_fn=CountingPoint(str(tmp_path / "calls")))
+    assert (res.n_skipped, res.n_computed, res.n_ok) == (3, 3, 6)
