@@ -127,3 +127,20 @@ def test_flat_profile_has_no_clear_minimum(tmp_path):
 def test_model2point_needs_voxel_size():
     with pytest.raises(ProfileError, match="voxel size"):
         read_profiles(SHARED_DATA / "Membrane_TomoAugust_27_earlyCME.txt")
+
+
+def test_binary_imod_model_reads_like_its_model2point_export(tmp_path):
+    import imodmodel
+    import pandas as pd
+
+    path = SHARED_DATA / "Membrane_2018June_Tomo14_Early_Invagination.txt"
+    data = np.loadtxt(path)
+    df = pd.DataFrame({"object_id": data[:, 0].astype(int), "contour_id": data[:, 1].astype(int),
+                       "x": data[:, 2], "y": data[:, 3], "z": data[:, 4]})
+    mod = tmp_path / "tomo14.mod"
+    imodmodel.write(df, mod)
+    from_mod = read_profiles(mod, voxel_nm=1.2)
+    from_txt = read_model2point(path, voxel_nm=1.2)
+    assert len(from_mod) == len(from_txt)
+    for a, b in zip(from_mod, from_txt, strict=True):
+        assert np.allclose(np.abs(a.x_nm), np.abs(b.x_nm), atol=1e-3)
