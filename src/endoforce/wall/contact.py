@@ -91,9 +91,11 @@ def facet_pressure(face: FaceNodes, force_pn: np.ndarray) -> np.ndarray:
     corner_total = np.zeros(face.r_nm.size)
     np.add.at(corner_total, nodes[:, 0], wts[:, 0])
     np.add.at(corner_total, nodes[:, -1], wts[:, -1])
+    # On the axis int phi_a 2 pi r dr vanishes (P2: exactly): such a corner carries no force.
+    safe = np.where(corner_total > 1e-14 * np.max(corner_total), corner_total, np.inf)
     share = np.ones_like(wts)
-    share[:, 0] = wts[:, 0] / corner_total[nodes[:, 0]]
-    share[:, -1] = wts[:, -1] / corner_total[nodes[:, -1]]
+    share[:, 0] = wts[:, 0] / safe[nodes[:, 0]]
+    share[:, -1] = wts[:, -1] / safe[nodes[:, -1]]
     return np.sum(share * force_pn[nodes], axis=1) / face.facet_area_nm2
 
 

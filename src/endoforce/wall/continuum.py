@@ -33,6 +33,8 @@ from endoforce.wall.contact import ContactSolution, facet_pressure, pressure_on_
 H_CONTACT_DEFAULT_NM = 1.0
 #: Default netgen grading away from the contact face.
 GRADING_DEFAULT = 0.3
+#: A gap below this fraction of the closure range (>= 1 nm) counts as closed.
+_CLOSED_GAP = 1e-10
 #: Element formulations: "mixed" (Taylor-Hood u/p, locking-free, the default) or "displacement".
 FORMULATIONS = ("mixed", "displacement")
 
@@ -236,8 +238,10 @@ def solve_continuum_wall(w: Callable[[np.ndarray], np.ndarray], params: Params,
     face = model.face
     p_facet = facet_pressure(face, bal.contact.force_pn)
     f_W = -pressure_on_grid(face, p_facet, r_nm)
-    active = np.nonzero(bal.contact.active)[0]
-    start = float(face.r_nm[active[0]]) if active.size else float("nan")
+    # In contact = gap closed (the axis node carries no force under the 2 pi r weight, P2).
+    closed = bal.contact.gap_nm <= _CLOSED_GAP * max(float(np.ptp(closure)), 1.0)
+    touching = np.nonzero(bal.contact.active | closed)[0]
+    start = float(face.r_nm[touching[0]]) if touching.size else float("nan")
     info = dict(model.info)
     info.update({
         "cached_model": cached,
