@@ -1,0 +1,130 @@
+"""Calibration of BETA_DEFAULT (SPEC section 9): the beta for which the baseline continuum-wall
+force balance gives R_W = 48 nm.
+
+The paper does not print the Gaussian width of its mean profile; this is the one calibration the
+SPEC allows. Everything else (F_A in particular) then follows from the physics.
+
+Run ``python -m endoforce.calibrate`` (prints the result as JSON); ``--write`` also puts the
+value into ``src/endoforce/params.py`` (the BETA_DEFAULT and BETA_CALIBRATED lines only).
+See docs/calibration.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import sys
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from scipy.optimize import brentq
+
+from endoforce.balance import compute_forces
+from endoforce.params import Params
+
+#: The paper's endocytic width at baseline (Tweten et al. 2017, SPEC section 9), nm.
+R_W_PAPER_NM = 48.0
+#: The paper's required actin force at baseline, pN (a check, not a target).
+F_A_PAPER_PN = 2800.0
+#: Bracket for beta, 1/nm^2: e-folding radii 1/sqrt(beta) from 35 nm down to 14 nm.
+BETA_BRACKET = (8e-4, 5e-3)
+#: brentq tolerance on beta, 1/nm^2 (R_W moves by ~2e-4 nm per 1e-9 of beta).
+BETA_XTOL = 1e-10
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """Calibrated beta and the baseline numbers it gives."""
+
+    beta_per_nm2: float
+    R_W_nm: float
+    F_A_pN: float
+    delta_nm: float
+    contact_start_nm: float
+    net_force_residual: float
+    target_R_W_nm: float
+    evaluations: int
+    wall_options: dict[str, Any]
+    wall_time_s: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def calibrate_beta(params: Params | None = None, *, target_R_W_nm: float = R_W_PAPER_NM,
+                   bracket: tuple[float, float] = BETA_BRACKET,
+                   wall_options: dict[str, Any] | None = None,
+                   xtol: float = BETA_XTOL) -> Calibration:
+    """beta with R_W(beta) = target at ``params`` (default baseline), continuum wall, by brentq.
+
+    R_W is computed by :func:`endoforce.balance.compute_forces` (SPEC section 6) with the
+    default continuum wall (SPEC section 5), f_M and f_CGP included.
+    """
+    params = Params() if params is None else params
+    opts = dict(wall_options or {})
+    t0 = time.perf_counter()
+    count = {"n": 0}
+
+    def miss(beta: float) -> float:
+        count["n"] += 1
+        fb = compute_forces(params.replace(beta=beta), wall="continuum", wall_options=opts)
+        return fb.R_W_nm - target_R_W_nm
+
+    lo, hi = bracket
+    f_lo, f_hi = miss(lo), miss(hi)
+    if f_lo * f_hi > 0:
+        raise RuntimeError(f"R_W - {target_R_W_nm} has the same sign at beta = {lo:g} "
+                           f"({f_lo:+.3g} nm) and {hi:g} ({f_hi:+.3g} nm): widen the bracket")
+    beta = brentq(miss, lo, hi, xtol=xtol, rtol=1e-12, maxiter=100)
+    fb = compute_forces(params.replace(beta=beta), wall="continuum", wall_options=opts)
+    return Calibration(beta_per_nm2=float(beta), R_W_nm=fb.R_W_nm, F_A_pN=fb.F_A_pN,
+                       delta_nm=fb.delta_nm, contact_start_nm=fb.wall.contact_start_nm,
+                       net_force_residual=fb.net_force_residual,
+                       target_R_W_nm=target_R_W_nm, evaluations=count["n"] + 1,
+                       wall_options=opts, wall_time_s=time.perf_counter() - t0)
+
+
+def write_beta_default(beta: float, params_py: str | Path | None = None) -> Path:
+    """Rewrite the BETA_DEFAULT and BETA_CALIBRATED lines of params.py (nothing else)."""
+    path = Path(params_py) if params_py else Path(__file__).with_name("params.py")
+    text = path.read_text()
+    new, n1 = re.subn(r"^BETA_DEFAULT = .*$", f"BETA_DEFAULT = {beta:.6e}", text, flags=re.M)
+    new, n2 = re.subn(r"^BETA_CALIBRATED = .*$", "BETA_CALIBRATED = True", new, flags=re.M)
+    if n1 != 1 or n2 != 1:
+        raise RuntimeError(f"{path}: expected one BETA_DEFAULT and one BETA_CALIBRATED line")
+    path.write_text(new)
+    return path
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m endoforce.calibrate",
+        description="Calibrate BETA_DEFAULT: the beta giving R_W = 48 nm at baseline "
+                    "(continuum wall, SPEC section 9).")
+    parser.add_argument("--target", type=float, default=R_W_PAPER_NM, help="R_W target, nm")
+    parser.add_argument("--h-contact", type=float, default=None,
+                        help="contact-face element size, nm (default: the wall's default)")
+    parser.add_argument("--order", type=int, default=None, help="element order (default 2)")
+    parser.add_argument("--write", action="store_true",
+                        help="write the value into src/endoforce/params.py")
+    args = parser.parse_args(argv)
+    opts: dict[str, Any] = {}
+    if args.h_contact is not None:
+        opts["h_contact_nm"] = args.h_contact
+    if args.order is not None:
+        opts["order"] = args.order
+    cal = calibrate_beta(target_R_W_nm=args.target, wall_options=opts)
+    out = cal.to_dict()
+    out["F_A_vs_paper"] = cal.F_A_pN / F_A_PAPER_PN - 1.0
+    print(json.dumps(out, indent=2))
+    if args.write:
+        path = write_beta_default(cal.beta_per_nm2)
+        print(f"wrote BETA_DEFAULT = {cal.beta_per_nm2:.6e} to {path}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
