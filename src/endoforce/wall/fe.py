@@ -269,7 +269,7 @@ def condense_body(mesh, region: str, mu_mpa: float, lam_mpa: float, order: int,
     if not np.all(free_mask[iface_dofs]):
         raise ValueError(f"contact-face dofs of {region!r} are held by a Dirichlet condition")
     inside = 1.0 if region == WALL else -1.0
-    T_face = _trace_map(mesh, Vz, iface_dofs - offset, face, face_z_nm, region, inside)
+    T_face = _trace_map(mesh, Vz, iface_dofs - offset, face, face_z_nm, region, inside, IFACE)
     t1 = time.perf_counter()
     # Sparse Cholesky of the free block, then one solve per contact-face dof (a few hundred):
     # column k of Xs = K_FF^-1 e_k, zero on held dofs.
@@ -288,7 +288,8 @@ def condense_body(mesh, region: str, mu_mpa: float, lam_mpa: float, order: int,
     load_map = None
     if prescribed is not None:
         d_dofs = _face_dofs(Vz, mesh, prescribed_boundary) + offset
-        T_d = _trace_map(mesh, Vz, d_dofs - offset, prescribed, prescribed_z_nm, region, -inside)
+        T_d = _trace_map(mesh, Vz, d_dofs - offset, prescribed, prescribed_z_nm, region, -inside,
+                         prescribed_boundary)
         rows, cols, vals = a.mat.COO()
         K = sp.csr_matrix((np.asarray(vals), (np.asarray(rows), np.asarray(cols))),
                           shape=(X.ndof, X.ndof))
@@ -309,30 +310,68 @@ def _face_dofs(V, mesh, boundary: str) -> np.ndarray:
 
 
 def _trace_map(mesh, V, dofs: np.ndarray, face: FaceNodes, z_nm: float, region: str,
-               inside: float) -> np.ndarray:
+               inside: float, boundary: str) -> np.ndarray:
     """T[i, k] = value at face node i of the basis function of dof ``dofs[k]`` (square).
 
     Netgen's point location cannot tell which side of a shared face a point on it belongs to, so
     the trace is sampled at z_nm + inside m eps (m = 1 .. order + 1), in ``region``, extrapolated
     to the face by Lagrange extrapolation, exact for the degree-``order`` polynomial in z.
+    On the face a basis function lives on one facet (edge dofs) or two (vertex dofs), so
+    order + 1 evaluations suffice: the even vertices, the odd vertices, and each edge-dof slot of
+    all facets at once.
     """
     import ngsolve as ng
 
     if dofs.size != face.r_nm.size:
         raise RuntimeError(f"{dofs.size} trace dofs but {face.r_nm.size} face nodes on "
                            f"{region!r}: the face is not a straight, conforming line")
-    n = face.facet_nodes.shape[1]
+    col = {int(d): k for k, d in enumerate(dofs)}
+    n_nodes = face.facet_nodes.shape[1]
+    corners = face.r_nm[face.facet_nodes[:, 0]]
+    elements = []  # (facet index, dof of lower corner, dof of upper corner, edge dofs)
+    for el in mesh.Boundaries(boundary).Elements():
+        dn = V.GetDofNrs(el)
+        va, vb = (float(mesh[v].point[0]) for v in el.vertices)
+        if va > vb:
+            va, vb = vb, va
+            dn = (dn[1], dn[0], *dn[2:])
+        e = int(np.searchsorted(corners, va - 1e-9 * (vb - va)))
+        if not np.isclose(corners[e], va, rtol=0, atol=1e-9 * (vb - va)):
+            raise RuntimeError(f"boundary element at r = {va} nm is not a facet of the face")
+        if len(dn) != n_nodes:
+            raise RuntimeError(f"boundary element has {len(dn)} dofs, expected {n_nodes}")
+        elements.append((e, dn[0], dn[1], dn[2:]))
     eps = _INSIDE * float(np.min(np.diff(face.r_nm))) * np.sign(inside)
-    m = np.arange(1, n + 1, dtype=float)
+    m = np.arange(1, n_nodes + 1, dtype=float)
     extrap = np.array([np.prod([-mm / (k - mm) for mm in m if mm != k]) for k in m])
     pts = [mesh(face.r_nm, np.full(face.r_nm.size, z_nm + k * eps)) for k in m]
     gf = ng.GridFunction(V)
-    T = np.zeros((face.r_nm.size, dofs.size))
     vec = gf.vec.FV().NumPy()
-    for k, dof in enumerate(dofs):
+
+    def trace(active: list[int]) -> np.ndarray:
         vec[:] = 0.0
-        vec[dof] = 1.0
-        for c, p in zip(extrap, pts, strict=True):
-            T[:, k] += c * gf(p).ravel()
+        vec[active] = 1.0
+        return sum(c * gf(p).ravel() for c, p in zip(extrap, pts, strict=True))
+
+    # Edge dofs are ordered along the edge from its first vertex; sampling gives their values
+    # whatever the orientation, since every evaluation reads the trace on the facet itself.
+    sets = [("lo", 0), ("lo", 1)] + [("edge", j) for j in range(n_nodes - 2)]
+    T = np.zeros((face.r_nm.size, dofs.size))
+    for kind, j in sets:
+        if kind == "lo":
+            picked = {}
+            for e, da, db, _ in elements:
+                for dof, rank in ((da, e), (db, e + 1)):
+                    if rank % 2 == j:
+                        picked[dof] = rank
+            values = trace(list(picked))
+            for e, da, db, _ in elements:
+                for dof, rank in ((da, e), (db, e + 1)):
+                    if rank % 2 == j:
+                        T[face.facet_nodes[e], col[dof]] = values[face.facet_nodes[e]]
+        else:
+            values = trace([ed[j] for *_, ed in elements])
+            for e, *_, ed in elements:
+                T[face.facet_nodes[e], col[ed[j]]] = values[face.facet_nodes[e]]
     T[np.abs(T) < 1e-12] = 0.0
     return T
