@@ -81,7 +81,7 @@ def bench_mesh(h_contact_nm: float, repeat: int) -> dict:
 
 
 def bench_cli() -> float:
-    """Wall time of ``endoforce forces`` in a fresh process (imports, figures and files included)."""
+    """Wall time of ``endoforce forces`` in a fresh process (imports, figures, files)."""
     exe = Path(sys.executable).with_name("endoforce")
     with tempfile.TemporaryDirectory() as out:
         t0 = time.perf_counter()
