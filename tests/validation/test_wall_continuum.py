@@ -85,3 +85,14 @@ def test_mesh_convergence_of_R_W_and_F_A(baseline):
     assert abs(fine.R_W_nm - baseline.R_W_nm) < 0.2
     assert abs(fine.R_W_nm / baseline.R_W_nm - 1) < 0.01
     assert abs(fine.F_A_pN / baseline.F_A_pN - 1) < 0.01
+
+
+@pytest.mark.parametrize("shift_nm", [0.25, 0.5])
+def test_R_W_does_not_depend_on_where_the_nodes_fall(baseline, shift_nm):
+    """An extra contact-face vertex at r = shift moves every node near R_W by ~shift (1 nm
+    faces); with per-facet pressure recovery R_W moves by < 0.05 nm (issue 3 saw ~0.8 nm from
+    raw nodal values at 2 nm)."""
+    moved = compute_forces(Params(), wall="continuum",
+                           wall_options={"vertices_at_nm": (shift_nm,)})
+    assert abs(moved.R_W_nm - baseline.R_W_nm) < 0.05
+    assert moved.F_A_pN == pytest.approx(baseline.F_A_pN, rel=1e-3)

@@ -73,8 +73,8 @@ class ContinuumWallModel:
 def build_continuum_model(R_A_nm: float, h_M_nm: float, mu_M_mpa: float, K_M_mpa: float,
                           h_W_nm: float, E_W_mpa: float, nu_W: float, h_contact_nm: float,
                           order: int, maxh_nm: float | None = None,
-                          grading: float = GRADING_DEFAULT, formulation: str = "mixed"
-                          ) -> ContinuumWallModel:
+                          grading: float = GRADING_DEFAULT, formulation: str = "mixed",
+                          vertices_at_nm: tuple[float, ...] = ()) -> ContinuumWallModel:
     """Mesh, assemble and condense both layers (pure; cached on its hashable arguments)."""
     if order < 2:
         raise ValueError(f"element order {order} must be >= 2 (P1 locks at nu_W ~ 0.5)")
@@ -83,7 +83,7 @@ def build_continuum_model(R_A_nm: float, h_M_nm: float, mu_M_mpa: float, K_M_mpa
     mixed = formulation == "mixed"
     t0 = time.perf_counter()
     mesh = fe.build_layers_mesh(R_A_nm, h_M_nm, h_W_nm, h_contact_nm, maxh_nm=maxh_nm,
-                                grading=grading)
+                                grading=grading, vertices_at_nm=vertices_at_nm)
     t_mesh = time.perf_counter() - t0
     face = fe.face_nodes(mesh, fe.IFACE, order)
     bottom = fe.face_nodes(mesh, fe.MBOTTOM, order)
@@ -124,13 +124,14 @@ def build_continuum_model(R_A_nm: float, h_M_nm: float, mu_M_mpa: float, K_M_mpa
 
 def model_for(params: Params, *, h_contact_nm: float = H_CONTACT_DEFAULT_NM, order: int = 2,
               maxh_nm: float | None = None, grading: float = GRADING_DEFAULT,
-              formulation: str = "mixed") -> ContinuumWallModel:
+              formulation: str = "mixed", vertices_at_nm: tuple[float, ...] = ()
+              ) -> ContinuumWallModel:
     """The (cached) condensed model for the wall/membrane parameters of ``params``."""
     return build_continuum_model(float(params.R_A), float(params.h_M), float(params.mu_M),
                                  float(params.K_M_eff), float(params.h_W), float(params.E_W),
                                  float(params.nu_W), float(h_contact_nm), int(order),
                                  None if maxh_nm is None else float(maxh_nm), float(grading),
-                                 str(formulation))
+                                 str(formulation), tuple(float(v) for v in vertices_at_nm))
 
 
 @dataclass(frozen=True)
@@ -187,7 +188,8 @@ def solve_continuum_wall(w: Callable[[np.ndarray], np.ndarray], params: Params,
                          r_nm: np.ndarray, *, h_contact_nm: float = H_CONTACT_DEFAULT_NM,
                          order: int = 2, maxh_nm: float | None = None,
                          grading: float = GRADING_DEFAULT, formulation: str = "mixed",
-                         xtol_nm: float = 1e-11) -> WallResult:
+                         vertices_at_nm: tuple[float, ...] = (), xtol_nm: float = 1e-11
+                         ) -> WallResult:
     """Continuum wall reaction f_W(r) with delta from eq. 13 (SPEC section 5).
 
     int_0^R_A 2 pi r P0 dr = -int 2 pi r f_W dr over the whole contact region, f_W = -p <= 0,
@@ -202,6 +204,7 @@ def solve_continuum_wall(w: Callable[[np.ndarray], np.ndarray], params: Params,
     order : polynomial order of the elements (>= 2).
     maxh_nm, grading : mesh coarsening away from the contact face.
     formulation : "mixed" (Taylor-Hood u/p, does not lock at nu_W = 0.49) or "displacement".
+    vertices_at_nm : extra mesh vertices on the contact face (moves where the nodes fall).
     xtol_nm : brentq tolerance on delta.
 
     Returns
@@ -222,7 +225,8 @@ def solve_continuum_wall(w: Callable[[np.ndarray], np.ndarray], params: Params,
     with threadpool_limits(limits=1, user_api="blas"):
         hits = build_continuum_model.cache_info().hits
         model = model_for(params, h_contact_nm=h_contact_nm, order=order, maxh_nm=maxh_nm,
-                          grading=grading, formulation=formulation)
+                          grading=grading, formulation=formulation,
+                          vertices_at_nm=tuple(vertices_at_nm))
         cached = build_continuum_model.cache_info().hits > hits
         t_model = time.perf_counter() - t0
 
