@@ -76,3 +76,13 @@ def test_grid_outside_the_wall_model_is_rejected():
     p = Params()
     with pytest.raises(ValueError, match="outside"):
         solve_continuum_wall(lambda x: 0 * x, p, np.linspace(0, 150, 11))
+
+
+def test_mixed_form_falls_back_to_displacement_without_a_positive_lambda():
+    """nu = 0 (lambda = 0) is a valid wall: nothing can lock, the displacement form is used."""
+    p = Params(nu_W=0.0)
+    res = solve_continuum_wall(lambda x: 0 * x, p, np.linspace(0, 100, 11), h_contact_nm=2.0)
+    mu_W, lam_W = fe.lame(p.E_W, p.nu_W)
+    mu_M, lam_M = fe.lame_from_bulk(p.mu_M, p.K_M_eff)
+    delta = p.P0 * (p.h_M / (lam_M + 2 * mu_M) + p.h_W / (lam_W + 2 * mu_W))
+    assert res.delta_nm == pytest.approx(delta, rel=1e-9)

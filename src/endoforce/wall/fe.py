@@ -227,7 +227,8 @@ def condense_body(mesh, region: str, mu_mpa: float, lam_mpa: float, order: int,
     ``mixed=True``: displacement-pressure (Taylor-Hood P``order`` / P``order-1``) form, which
     does not lock as nu -> 1/2: int 2 mu eps:eps - p tr eps(v) - q tr eps(u) - p q / lambda; the
     pressure is condensed out with everything else (the matrix is quasi-definite, so the
-    LDL^T factorisation needs no pivoting).
+    LDL^T factorisation needs no pivoting). For lambda <= 0 (nu <= 0) the displacement form is
+    used instead.
     """
     import ngsolve as ng
 
@@ -235,9 +236,9 @@ def condense_body(mesh, region: str, mu_mpa: float, lam_mpa: float, order: int,
     Vr = ng.Compress(ng.H1(mesh, order=order, definedon=region, dirichlet=dirichlet_r))
     Vz = ng.Compress(ng.H1(mesh, order=order, definedon=region, dirichlet=dirichlet_z))
     spaces = [Vr, Vz]
+    # Without a positive lambda (nu <= 0) there is nothing to lock: use the displacement form.
+    mixed = mixed and lam_mpa > 0
     if mixed:
-        if not lam_mpa > 0:
-            raise ValueError(f"mixed form needs lambda > 0 (got {lam_mpa} MPa)")
         spaces.append(ng.Compress(ng.H1(mesh, order=order - 1, definedon=region)))
     X = ng.FESpace(spaces)
     trial, test = X.TnT()
@@ -299,7 +300,7 @@ def condense_body(mesh, region: str, mu_mpa: float, lam_mpa: float, order: int,
     t_cond = time.perf_counter() - t1
     return CondensedBody(compliance_nm_per_pn=compliance, load_map=load_map,
                          n_dofs=int(free_mask.sum()), n_face_dofs=int(iface_dofs.size),
-        info={"t_assemble_s": t_asm, "t_condense_s": t_cond})
+                         info={"t_assemble_s": t_asm, "t_condense_s": t_cond, "mixed": mixed})
 
 
 def _face_dofs(V, mesh, boundary: str) -> np.ndarray:
