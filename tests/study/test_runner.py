@@ -200,3 +200,81 @@ def test_interrupt_keeps_finished_points_and_writes_partial_results(tmp_path):
     res = run_study(sweep(), tmp_path / "out", scheduler="synchronous", progress=False,
                     point_fn=CountingPoint(str(tmp_path / "calls")))
     assert (res.n_skipped, res.n_computed, res.n_ok) == (3, 3, 6)
+
+
+def test_invert_options_go_to_invert_and_inversion_options(tmp_path, monkeypatch):
+    import endoforce.inverse as inverse
+
+    seen = {}
+
+    def fake_invert(r_nm, f_target_mpa, params, method="gauss-newton", *, linear=False,
+                    options=inverse.InversionOptions()):
+        seen.update(method=method, linear=linear, options=options)
+        return types.SimpleNamespace(E_A=0.2, hole_radius_nm=46.0, reachable=True,
+                                     r_nm=r_nm, g=np.ones_like(r_nm))
+
+    monkeypatch.setattr(inverse, "invert", fake_invert)
+    spec = {"study": {"name": "a", "wall": "spring", "run": ["forces", "invert"],
+                      "outputs": ["E_A", "reachable"]},
+            "invert": {"method": "paper", "linear": True, "n_basis": 8, "start": "lgt"},
+            "vary": {"alpha": [0.01]}}
+    res = run_study(spec, tmp_path / "out", scheduler="synchronous", progress=False)
+    assert res.n_ok == 1, res.failures
+    assert seen["method"] == "paper" and seen["linear"] is True
+    assert seen["options"] == inverse.InversionOptions(n_basis=8, start="lgt")
+    row = next(csv.DictReader(open(res.results_csv)))
+    assert float(row["E_A"]) == 0.2 and float(row["reachable"]) == 1.0
+
+
+def test_unknown_invert_option_is_a_clear_error():
+    from endoforce.study import StudyError
+
+    spec = {"study": {"name": "a", "run": ["forces", "invert"]},
+            "invert": {"nbasis": 8}, "vary": {"alpha": [0.01]}}
+    with pytest.raises(StudyError, match=r"unknown key in \[invert\] 'nbasis'.*'n_basis'"):
+        load_study(spec)
+    spec["invert"] = {"method": "magic"}
+    with pytest.raises(StudyError, match=r"method='magic' is not one of"):
+        load_study(spec)
+
+
+def test_result_describe_names_counts_and_first_failure(tmp_path):
+    res = run_study(sweep(), tmp_path / "out", scheduler="synchronous", progress=False,
+                    point_fn=CountingPoint(str(tmp_path / "calls"), fail_P0=(0.5,)))
+    text = res.describe()
+    assert "4/6 points ok, 2 failed (0 reused, 6 computed)" in text
+    assert "first failure: point 2: RuntimeError: injected failure at P0=0.5" in text
+
+
+def test_growth_stage_grows_the_tanh_profile_to_the_required_peak_pull(tmp_path, monkeypatch):
+    import endoforce.actin.forward as forward
+
+    seen = []
+
+    class FakeModel:
+        def __init__(self, params, options):
+            seen.append(("init", params.alpha, options.h_face_nm))
+
+        def solve(self, g, stop, r_nm):
+            seen.append(("solve", float(g(np.array([52.5]))[0]), stop.peak_pull_mpa))
+            f_sim = np.where(r_nm < 48.0, -stop.peak_pull_mpa, 0.0)
+            return types.SimpleNamespace(f_sim_mpa=f_sim, f_sim_ref_mpa=f_sim, t=4.2,
+                                         peak_pull_mpa=stop.peak_pull_mpa, max_strain=0.3,
+                                         min_Je=0.8, converged=True, newton_iterations=40)
+
+    monkeypatch.setattr(forward, "GrowthModel", FakeModel)
+    spec = {"study": {"name": "g", "wall": "spring", "run": ["forces", "growth"],
+                      "outputs": ["growth_E_A", "growth_t", "peak_pull_mpa"]},
+            "growth": {"h_face_nm": 4.0}, "vary": {"alpha": [0.01, 0.1]}}
+    res = run_study(spec, tmp_path / "out", scheduler="synchronous", progress=False)
+    assert res.n_ok == 2, res.failures
+    rows = list(csv.DictReader(open(res.results_csv)))
+    peak = float(rows[0]["peak_pull_mpa"])
+    assert seen[0] == ("init", 0.01, 4.0)
+    # the paper's start g = (1/2)(tanh(eta (R - r0)) + 1) is 1/2 at r0 = 52.5 nm; the stop is
+    # the required peak pull (SPEC section 8)
+    assert seen[1] == ("solve", 0.5, pytest.approx(peak))
+    assert float(rows[0]["growth_t"]) == 4.2
+    assert 0 < float(rows[0]["growth_E_A"]) < 1
+    with pytest.raises(Exception, match=r"unknown key in \[growth\] 'h_face'"):
+        load_study(dict(spec, growth={"h_face": 4.0}))

@@ -1,5 +1,5 @@
-"""The default point function of a study: forces (SPEC sections 2-6), optionally the inversion
-(SPEC section 8), as plain numbers and curves.
+"""The default point function of a study: forces (SPEC sections 2-6), optionally one forward
+growth simulation (SPEC section 7) and the inversion (SPEC section 8), as numbers and curves.
 
 It runs in Dask worker processes: it takes everything from its :class:`StudyPoint` argument and
 keeps no state between calls.
@@ -11,14 +11,18 @@ from typing import Any
 
 import numpy as np
 
-from endoforce.study.spec import CURVE_STEP_NM, OUTPUTS, StudyPoint
+from endoforce.study.spec import CURVE_STEP_NM, INVERT_KWARGS, OUTPUTS, StudyPoint
+
+#: The paper's linear-strain runs stop at a peak strain of 0.1 (SPEC section 7).
+LINEAR_PEAK_STRAIN = 0.1
 
 
 def evaluate_point(point: StudyPoint) -> dict[str, Any]:
     """Run one study point; returns {"outputs": {name: number}, "curves": {name: list}}.
 
-    Curves (f_A(r), and g(r) when the inversion runs) are kept only for bootstrap samples,
-    on a CURVE_STEP_NM grid, to keep the point files small.
+    Curves are kept only for bootstrap samples, on a CURVE_STEP_NM grid, to keep the point
+    files small: f_A(r), the linear-growth-theory profile g_lgt(r) (SPEC section 8, cheap) and,
+    when the inversion runs, the fitted g(r).
     """
     from endoforce.balance import compute_forces
 
@@ -37,21 +41,69 @@ def evaluate_point(point: StudyPoint) -> dict[str, Any]:
     keep_curves = point.sample is not None
     curves: dict[str, Any] = {}
     if keep_curves:
+        from endoforce.inverse.lgt import lgt_profile
+
         r = curve_grid(params.R_A)
         curves["r_nm"] = r
         curves["f_A_mpa"] = np.interp(r, forces.r_nm, forces.f_A_mpa)
+        g_lgt = lgt_profile(forces.r_nm, forces.f_A_mpa, forces.params, warn=False).g
+        curves["g_lgt"] = np.interp(r, forces.r_nm, g_lgt)
+    if "growth" in point.run:
+        outputs.update(run_growth(forces, dict(point.growth_options)))
     if "invert" in point.run:
-        from endoforce.inverse import invert
-
-        inv = invert(forces.r_nm, forces.f_A_mpa, forces.params, **dict(point.invert_options))
+        inv = run_inversion(forces, dict(point.invert_options))
         for name, (_, stage) in OUTPUTS.items():
-            if stage == "invert" and _is_number(getattr(inv, name, None)):
-                outputs[name] = float(getattr(inv, name))
+            value = getattr(inv, name, None)
+            if stage == "invert" and value is not None and _is_number(float(value)):
+                outputs[name] = float(value)
         if keep_curves:
-            r_g = np.asarray(inv.r_nm, dtype=float)
-            g = np.asarray(inv.g, dtype=float)
-            curves["g"] = np.interp(curves["r_nm"], r_g, g)
+            curves["g"] = np.interp(curves["r_nm"], np.asarray(inv.r_nm, dtype=float),
+                                    np.asarray(inv.g, dtype=float))
     return {"outputs": outputs, "curves": curves}
+
+
+def run_growth(forces: Any, options: dict[str, Any]) -> dict[str, float]:
+    """One forward growth simulation (SPEC section 7) from the paper's tanh profile, grown until
+    the peak pull equals the required one (nonlinear; SPEC section 8) or to a peak strain of 0.1
+    (linear), and its fit error E_A against f_A in the spatial frame (and the reference one)."""
+    from endoforce.actin.forward import GrowthModel, GrowthOptions, StopCriterion, tanh_profile
+    from endoforce.inverse.metrics import fit_error
+
+    r0 = float(options.pop("r0_nm", 52.5))
+    eta = float(options.pop("eta_per_nm", 0.16))
+    stop_t = options.pop("stop_t", None)
+    stop_strain = options.pop("stop_peak_strain", None)
+    growth_options = GrowthOptions(**options)
+    linear = growth_options.linear
+    if stop_t is not None:
+        stop = StopCriterion(t=float(stop_t))
+    elif stop_strain is not None or linear:
+        stop = StopCriterion(peak_strain=float(stop_strain if stop_strain is not None
+                                               else LINEAR_PEAK_STRAIN))
+    else:
+        stop = StopCriterion(peak_pull_mpa=float(max(-np.min(forces.f_A_mpa), 1e-6)))
+    model = GrowthModel(forces.params, growth_options)
+    res = model.solve(tanh_profile(r0, eta), stop, r_nm=forces.r_nm)
+    return {
+        "growth_E_A": fit_error(forces.r_nm, res.f_sim_mpa, forces.f_A_mpa, linear),
+        "growth_E_A_reference": fit_error(forces.r_nm, res.f_sim_ref_mpa, forces.f_A_mpa,
+                                          linear),
+        "growth_t": float(res.t), "growth_peak_pull_mpa": float(res.peak_pull_mpa),
+        "growth_max_strain": float(res.max_strain), "growth_min_Je": float(res.min_Je),
+        "growth_converged": float(bool(res.converged)),
+        "growth_newton_iterations": float(res.newton_iterations),
+    }
+
+
+def run_inversion(forces: Any, options: dict[str, Any]) -> Any:
+    """invert() on the required force f_A (SPEC section 8), as the CLI's ``endoforce invert``
+    does; [invert] keys method/linear go to invert(), the rest to InversionOptions."""
+    from endoforce import inverse
+
+    kwargs = {k: options.pop(k) for k in INVERT_KWARGS if k in options}
+    if options:
+        kwargs["options"] = inverse.InversionOptions(**options)
+    return inverse.invert(forces.r_nm, forces.f_A_mpa, forces.params, **kwargs)
 
 
 def curve_grid(R_A_nm: float) -> np.ndarray:

@@ -24,7 +24,7 @@ RESULTS_NC = "results.nc"
 BANDS_JSON = "bands.json"
 BANDS_CSV = "bands_curves.csv"
 #: Curves a bootstrap point may carry, with units.
-CURVES = {"f_A_mpa": "MPa", "g": "1"}
+CURVES = {"f_A_mpa": "MPa", "g_lgt": "1", "g": "1"}
 
 
 def unit_of(name: str) -> str:

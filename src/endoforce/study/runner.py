@@ -20,6 +20,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from endoforce import __version__
 from endoforce.study.spec import StudyPoint, StudySpec, load_study
 from endoforce.study.store import (
     is_finished,
@@ -70,6 +71,18 @@ class StudyResult:
     failures: tuple[tuple[int, str, str], ...]
     interrupted: bool
     wall_time_s: float
+
+    def describe(self) -> str:
+        """One line for the console."""
+        text = (f"study {self.name!r}: {self.n_ok}/{self.n_points} points ok, "
+                f"{self.n_failed} failed ({self.n_skipped} reused, {self.n_computed} computed) "
+                f"in {self.wall_time_s:.1f} s")
+        if self.results_csv is not None:
+            text += f" -> {self.results_csv}, {self.results_nc}"
+        if self.failures:
+            index, _, error = self.failures[0]
+            text += f"; first failure: point {index}: {error.splitlines()[0]}"
+        return text
 
 
 def execute_point(point_fn: PointFunction, point: StudyPoint) -> dict[str, Any]:
@@ -342,6 +355,7 @@ def _record_head(point: StudyPoint) -> dict[str, Any]:
     return {
         "key": point.key, "index": point.index, "coords": dict(point.coords),
         "identity": point.identity(), "profiles": point.profiles,
+        "endoforce_version": __version__,
         "finished_utc": datetime.now(UTC).isoformat(timespec="seconds"),
     }
 

@@ -7,6 +7,7 @@ point and which outputs to tabulate. See docs/studies.md for the schema.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import itertools
 import json
@@ -25,7 +26,7 @@ from endoforce.params import ParameterError, Params, describe, names, parse_valu
 POINT_SCHEMA_VERSION = 1
 
 #: What a point can run, in order.
-RUN_STAGES = ("forces", "invert")
+RUN_STAGES = ("forces", "growth", "invert")
 #: Sweep layouts.
 MODES = ("grid", "zip", "bootstrap")
 #: Wall models of SPEC section 5.
@@ -47,19 +48,38 @@ OUTPUTS: dict[str, tuple[str, str]] = {
     "wall_contact_start_nm": ("nm", "forces"),
     "wall_iterations": ("1", "forces"),
     "wall_balance_residual": ("1", "forces"),
+    "growth_E_A": ("1", "growth"),
+    "growth_E_A_reference": ("1", "growth"),
+    "growth_t": ("1", "growth"),
+    "growth_peak_pull_mpa": ("MPa", "growth"),
+    "growth_max_strain": ("1", "growth"),
+    "growth_min_Je": ("1", "growth"),
+    "growth_converged": ("1", "growth"),
+    "growth_newton_iterations": ("1", "growth"),
     "E_A": ("1", "invert"),
     "E_A_reference": ("1", "invert"),
     "hole_radius_nm": ("nm", "invert"),
     "hole_radius_spatial_nm": ("nm", "invert"),
+    "width_20_80_nm": ("nm", "invert"),
+    "width_20_80_relative": ("1", "invert"),
+    "min_Je": ("1", "invert"),
+    "max_strain": ("1", "invert"),
+    "reachable": ("1", "invert"),
     "iterations": ("1", "invert"),
+    "forward_solves": ("1", "invert"),
 }
+#: Keys of the [invert] table passed to invert() itself; the others go to InversionOptions.
+INVERT_KWARGS = ("method", "linear")
+#: Keys of the [growth] table that are not GrowthOptions fields: the paper's tanh start profile
+#: g = (1/2)(tanh(eta (R - r0)) + 1) and the stop target (default: the required peak pull).
+GROWTH_KEYS = ("r0_nm", "eta_per_nm", "stop_t", "stop_peak_strain")
 
 #: Default bootstrap percentiles (SPEC: 5-95% bands).
 DEFAULT_BANDS = (5.0, 95.0)
 #: Grid step on which bootstrap curves f_A(r), g(r) are stored, nm.
 CURVE_STEP_NM = 1.0
 
-_TOP_TABLES = ("study", "base", "vary", "forces", "invert", "bootstrap", "cluster")
+_TOP_TABLES = ("study", "base", "vary", "forces", "growth", "invert", "bootstrap", "cluster")
 #: Options of the [forces] table, passed to compute_forces, with their allowed values.
 FORCES_OPTIONS: dict[str, tuple[Any, ...]] = {
     "include_membrane": (True, False),
@@ -110,6 +130,7 @@ class StudyPoint:
     profiles_sha256 : content hash of that file (part of the key; its path is not).
     run : stages to run.
     forces_options : keyword arguments of compute_forces (include_membrane, ...).
+    growth_options : the forward growth run ([growth] table).
     invert_options : keyword arguments of the inversion.
     halves : indices of the selected halves used (bootstrap mode), None otherwise.
     sample : bootstrap sample number (-1: the nominal, unresampled point), None otherwise.
@@ -124,6 +145,7 @@ class StudyPoint:
     profiles_sha256: str | None
     run: tuple[str, ...]
     forces_options: tuple[tuple[str, Any], ...] = ()
+    growth_options: tuple[tuple[str, Any], ...] = ()
     invert_options: tuple[tuple[str, Any], ...] = ()
     halves: tuple[int, ...] | None = None
     sample: int | None = None
@@ -138,6 +160,7 @@ class StudyPoint:
             "profiles_sha256": self.profiles_sha256,
             "run": list(self.run),
             "forces": dict(self.forces_options),
+            "growth": dict(self.growth_options),
             "invert": dict(self.invert_options),
             "halves": None if self.halves is None else list(self.halves),
         }
@@ -157,13 +180,15 @@ class StudySpec:
     ----------
     name, description, reproduces : labels (``reproduces`` names the paper table or figure).
     mode : "grid" (Cartesian product), "zip" (lists side by side) or "bootstrap".
-    run : stages per point, ("forces",) or ("forces", "invert").
+    run : stages per point: "forces", then optionally "growth" (one forward simulation from
+        the paper's tanh profile) and/or "invert" (the growth-profile inversion).
     outputs : scalar outputs to tabulate (keys of :data:`OUTPUTS`).
     base : parameter overrides applied to the SPEC baseline, canonical units.
     vary : (name, values) of the varied dimensions, in file order; names are parameters or
         the settings "wall" and "selection".
     wall, selection, profiles : fixed run settings (when not varied).
     forces_options : keyword arguments passed to compute_forces ([forces] table).
+    growth_options : options of the forward growth run ([growth] table).
     invert_options : keyword arguments passed to the inversion.
     bootstrap : the uncertainty-mode settings (mode "bootstrap" only).
     cluster : options for a dask-jobqueue cluster (``scheduler="slurm"`` or ``"pbs"``).
@@ -182,6 +207,7 @@ class StudySpec:
     description: str = ""
     reproduces: str = ""
     forces_options: tuple[tuple[str, Any], ...] = ()
+    growth_options: tuple[tuple[str, Any], ...] = ()
     invert_options: tuple[tuple[str, Any], ...] = ()
     bootstrap: BootstrapSpec | None = None
     cluster: tuple[tuple[str, Any], ...] = ()
@@ -226,7 +252,7 @@ class StudySpec:
                 index=index, coords=coords, params=params, wall=settings["wall"],
                 selection=settings["selection"], profiles=self.profiles, profiles_sha256=sha,
                 run=self.run, forces_options=self.forces_options,
-                invert_options=self.invert_options))
+                growth_options=self.growth_options, invert_options=self.invert_options))
         return points
 
     def to_dict(self) -> dict[str, Any]:
@@ -236,7 +262,8 @@ class StudySpec:
             "mode": self.mode, "run": list(self.run), "outputs": list(self.outputs),
             "base": dict(self.base), "vary": {k: list(v) for k, v in self.vary},
             "wall": self.wall, "selection": self.selection, "profiles": self.profiles,
-            "forces": dict(self.forces_options), "invert": dict(self.invert_options),
+            "forces": dict(self.forces_options), "growth": dict(self.growth_options),
+            "invert": dict(self.invert_options),
             "bootstrap": None if self.bootstrap is None else {
                 "samples": self.bootstrap.samples, "seed": self.bootstrap.seed,
                 "resample_halves": self.bootstrap.resample_halves,
@@ -395,10 +422,16 @@ def _parse(data: dict[str, Any], where: str, folder: Path, src: str | None) -> S
         if value not in FORCES_OPTIONS[key] or type(value) is not type(FORCES_OPTIONS[key][0]):
             allowed = ", ".join(repr(v) for v in FORCES_OPTIONS[key])
             raise StudyError(f"{where}: [forces] {key}={value!r} is not one of {allowed}")
+    growth_table = _table(data, "growth", where)
+    if growth_table and "growth" not in run_t:
+        raise StudyError(f"{where}: [growth] options given but 'growth' is not in run")
+    _scalars_only(growth_table, where, "growth")
+    _check_growth_options(growth_table, where)
     invert_table = _table(data, "invert", where)
     if invert_table and "invert" not in run_t:
         raise StudyError(f"{where}: [invert] options given but 'invert' is not in run")
     _scalars_only(invert_table, where, "invert")
+    _check_invert_options(invert_table, where)
     cluster_table = _table(data, "cluster", where)
     _scalars_only(cluster_table, where, "cluster")
 
@@ -407,10 +440,38 @@ def _parse(data: dict[str, Any], where: str, folder: Path, src: str | None) -> S
         base=tuple(base.items()), vary=tuple(vary_items), wall=wall, selection=selection,
         profiles=profiles, description=study.get("description", ""),
         reproduces=study.get("reproduces", ""), forces_options=tuple(forces_table.items()),
-        invert_options=tuple(invert_table.items()),
+        growth_options=tuple(growth_table.items()), invert_options=tuple(invert_table.items()),
         bootstrap=bootstrap, cluster=tuple(cluster_table.items()), source=src, _where=where)
     spec.points()  # every point's parameter set must be valid
     return spec
+
+
+def _check_growth_options(table: dict[str, Any], where: str) -> None:
+    """Names in [growth] must be GROWTH_KEYS or GrowthOptions fields."""
+    if not table:
+        return
+    try:
+        from endoforce.actin.forward import GrowthOptions
+    except ImportError:
+        return
+    allowed = list(GROWTH_KEYS) + [f.name for f in dataclasses.fields(GrowthOptions)]
+    _no_unknown(table, allowed, where, "key in [growth]")
+
+
+def _check_invert_options(table: dict[str, Any], where: str) -> None:
+    """Names in [invert] must be invert() keywords or InversionOptions fields."""
+    if not table:
+        return
+    try:
+        from endoforce.inverse import METHODS, InversionOptions
+    except ImportError:
+        return
+    allowed = list(INVERT_KWARGS) + [f.name for f in dataclasses.fields(InversionOptions)
+                                     if f.name != "gauss_newton"]
+    _no_unknown(table, allowed, where, "key in [invert]")
+    if "method" in table and table["method"] not in METHODS:
+        raise StudyError(f"{where}: [invert] method={table['method']!r} is not one of "
+                         f"{', '.join(METHODS)}")
 
 
 def _parse_bootstrap(table: dict[str, Any], where: str) -> BootstrapSpec:
@@ -470,6 +531,7 @@ def _bootstrap_points(spec: StudySpec) -> list[StudyPoint]:
                          selection=spec.selection, profiles=spec.profiles,
                          profiles_sha256=sha, run=spec.run,
                          forces_options=spec.forces_options,
+                         growth_options=spec.growth_options,
                          invert_options=spec.invert_options, halves=all_halves, sample=-1)]
     for i in range(bs.samples):
         halves = all_halves
@@ -480,6 +542,7 @@ def _bootstrap_points(spec: StudySpec) -> list[StudyPoint]:
             index=i + 1, coords=(("sample", i),), params=base.replace(**changes),
             wall=spec.wall, selection=spec.selection, profiles=spec.profiles,
             profiles_sha256=sha, run=spec.run, forces_options=spec.forces_options,
+            growth_options=spec.growth_options,
             invert_options=spec.invert_options, halves=halves, sample=i))
     return points
 
