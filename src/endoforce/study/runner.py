@@ -39,6 +39,8 @@ SINGLE_THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
 #: Scheduler names handled without an address.
 SYNCHRONOUS = "synchronous"
 JOBQUEUE_KINDS = ("slurm", "pbs")
+#: How often the distributed runner looks for new workers while points run, s.
+POLL_S = 2.0
 
 
 @dataclass(frozen=True)
@@ -220,13 +222,14 @@ def _run_distributed(todo: list[StudyPoint], point_fn: PointFunction,
                      advance: Callable[[dict[str, Any]], None], spec: StudySpec,
                      scheduler: Any, n_workers: int | None) -> None:
     """Keep exactly one point per worker thread in flight: a dying worker then takes only its
-    running point with it, the queue balances itself, and Ctrl-C has little to cancel."""
-    from distributed import as_completed
+    running point with it, the queue balances itself, and Ctrl-C has little to cancel. The
+    number of threads is re-read every POLL_S, so workers that join later (a batch queue) get
+    work without waiting for a point to finish."""
+    from distributed import wait
 
     queue = deque(todo)
     running: dict[Any, StudyPoint] = {}
     with _client(scheduler, n_workers, spec) as client:
-        pending = as_completed()
 
         def top_up() -> None:
             limit = max(1, sum(client.nthreads().values()))
@@ -235,20 +238,24 @@ def _run_distributed(todo: list[StudyPoint], point_fn: PointFunction,
                 fut = client.submit(execute_point, point_fn, p,
                                     key=f"endoforce-point-{p.key}", pure=False)
                 running[fut] = p
-                pending.add(fut)
 
         try:
             top_up()
-            for fut in pending:
-                p = running.pop(fut)
+            while running:
                 try:
-                    record = fut.result()
-                except Exception as exc:  # a killed worker, a lost connection, ...
-                    record = to_jsonable(_record_head(p))
-                    record.update(status="error", error=f"{type(exc).__name__}: {exc}",
-                                  traceback=traceback.format_exc())
-                fut.release()
-                advance(record)
+                    done, _ = wait(list(running), timeout=POLL_S, return_when="FIRST_COMPLETED")
+                except TimeoutError:
+                    done = set()
+                for fut in [f for f in running if f in done]:
+                    p = running.pop(fut)
+                    try:
+                        record = fut.result()
+                    except Exception as exc:  # a killed worker, a lost connection, ...
+                        record = to_jsonable(_record_head(p))
+                        record.update(status="error", error=f"{type(exc).__name__}: {exc}",
+                                      traceback=traceback.format_exc())
+                    fut.release()
+                    advance(record)
                 top_up()
         finally:
             if running:
