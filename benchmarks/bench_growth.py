@@ -1,0 +1,101 @@
+"""Benchmark of the growth forward model (issue 4; SPEC section 7).
+
+Baseline: tanh profile (r0 = 52.5 nm, eta = 0.16 1/nm), mu_A = 0.08 MPa, grown until the peak
+pulling traction is 0.5 MPa. For each discretisation: dofs, steps, Newton iterations, wall time
+(best of --repeat solves on a reused GrowthModel), the peak, and the ratio
+
+    wall / (Newton iterations x one factorisation + solve of the tangent)
+
+both for the factorisation + back-solve alone ("strict") and with the tangent and residual
+assembly of one iteration included ("per-iteration"). Also the L1 change of f_sim against the
+finest discretisation listed (P4, 1 nm), relative to int |f| 2 pi r dr.
+
+Run: .venv/bin/python benchmarks/bench_growth.py [--repeat 3] [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import subprocess
+import time
+
+import ngsolve as ngs
+import numpy as np
+
+from endoforce.actin.forward import GrowthModel, GrowthOptions, StopCriterion, tanh_profile
+from endoforce.params import Params
+
+#: (label, options) of the discretisations compared; the last one is the reference.
+LEVELS = [
+    ("P2 h_face=2", GrowthOptions(order=2, h_face_nm=2.0, h_far_nm=20.0)),
+    ("P3 h_face=4", GrowthOptions(order=3, h_face_nm=4.0, h_far_nm=20.0)),
+    ("P3 h_face=2 (default)", GrowthOptions()),
+    ("P4 h_face=1 (reference)", GrowthOptions(order=4, h_face_nm=1.0, h_far_nm=10.0)),
+]
+
+
+def _best(fn, n: int) -> float:
+    best = float("inf")
+    for _ in range(n):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def _unit_costs(model: GrowthModel, result) -> tuple[float, float]:
+    """(factorise + solve, assemble tangent + residual) at the converged state, seconds."""
+    model._load_state(result.state)
+    vec = model.u.vec.CreateVector()
+    with ngs.TaskManager():
+        model._assemble_residual()
+        model._factorise()
+
+        def factor_solve() -> None:
+            model._inv.Update()
+            vec.data = model._inv * model._res.vec
+
+        def assemble() -> None:
+            model._tan.Assemble()
+            model._res.Assemble()
+        return _best(factor_solve, 20), _best(assemble, 20)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--quick", action="store_true", help="skip the P4 reference")
+    args = ap.parse_args()
+    params = Params(mu_A=0.08)
+    stop = StopCriterion(peak_pull_mpa=0.5)
+    g = tanh_profile(52.5, 0.16)
+    r = np.linspace(0.0, params.R_A, 1001)
+    cpu = subprocess.run("lscpu | grep 'Model name'", shell=True, capture_output=True,
+                         text=True).stdout.strip()
+    print(f"machine: {platform.node()} {cpu}; threads: {ngs.TaskManager.__name__} default")
+    levels = LEVELS[:-1] if args.quick else LEVELS
+    rows = []
+    for label, opt in levels:
+        t0 = time.perf_counter()
+        model = GrowthModel(params, opt)
+        setup = time.perf_counter() - t0
+        result = model.solve(g, stop, r)
+        wall = _best(lambda m=model: m.solve(g, stop, r), args.repeat)
+        fs, asm = _unit_costs(model, result)
+        n = result.newton_iterations
+        rows.append((label, model.ndof, result, wall, setup, fs, asm))
+        print(f"{label:26s} dofs {model.ndof:6d} setup {setup:5.2f}s steps {result.steps:3d} "
+              f"newton {n:3d} wall {wall:6.3f}s t {result.t:.4f} peak {result.peak_pull_mpa:.4f}"
+              f" ratio strict {wall / (n * fs):5.1f} per-iteration {wall / (n * (fs + asm)):4.2f}"
+              f" (factor+solve {1e3 * fs:.2f} ms, assembly {1e3 * asm:.2f} ms)")
+    ref = rows[-1][2].f_sim_mpa
+    norm = np.trapezoid(np.abs(ref) * r, r)
+    for label, _, result, *_ in rows:
+        l1 = np.trapezoid(np.abs(result.f_sim_mpa - ref) * r, r) / norm
+        dmax = np.max(np.abs(result.f_sim_mpa - ref)) / np.max(np.abs(ref))
+        print(f"{label:26s} L1 change vs {rows[-1][0]}: {l1:.2e}   max |df| / peak {dmax:.2e}")
+
+
+if __name__ == "__main__":
+    main()

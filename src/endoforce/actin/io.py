@@ -1,0 +1,68 @@
+"""Growth-model files: growth_profile.csv (SPEC section 10) and the Fig. 5-like PNG."""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from endoforce.actin.forward import GrowthResult
+
+GROWTH_PROFILE_COLUMNS = ("r_nm", "g", "f_target_mpa", "f_sim_mpa")
+
+
+def read_growth_profile(path: str | Path) -> Callable[[np.ndarray], np.ndarray]:
+    """g(R) from a CSV with columns r_nm, g (header required), linearly interpolated.
+
+    Outside the tabulated range g is held at its end values.
+    """
+    with open(path, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    if not rows or "r_nm" not in rows[0] or "g" not in rows[0]:
+        raise ValueError(f"{path}: need a header with columns r_nm and g")
+    r = np.array([float(row["r_nm"]) for row in rows])
+    g = np.array([float(row["g"]) for row in rows])
+    order = np.argsort(r)
+    r, g = r[order], g[order]
+    if np.any(np.diff(r) <= 0):
+        raise ValueError(f"{path}: r_nm values must be distinct")
+
+    def profile(R_nm: np.ndarray) -> np.ndarray:
+        return np.interp(np.asarray(R_nm, dtype=float), r, g)
+    return profile
+
+
+def write_growth_outputs(result: GrowthResult, g: Callable[[np.ndarray], np.ndarray],
+                         f_target_mpa: np.ndarray | None, out_dir: str | Path,
+                         figure: bool = True) -> dict[str, Path]:
+    """Write growth_profile.csv (r_nm, g, f_target_mpa, f_sim_mpa) and growth_fig5.png.
+
+    ``g`` is evaluated at r_nm (reference radius); f_sim_mpa is the spatial-frame traction on
+    result.r_nm; f_target_mpa (on the same grid) is written as NaN when None.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    r = result.r_nm
+    target = np.full_like(r, np.nan) if f_target_mpa is None else np.asarray(f_target_mpa)
+    if target.shape != r.shape:
+        raise ValueError(f"f_target_mpa has shape {target.shape}, r_nm has {r.shape}")
+    csv_path = out / "growth_profile.csv"
+    with open(csv_path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(GROWTH_PROFILE_COLUMNS)
+        for row in zip(r, np.asarray(g(r), dtype=float), target, result.f_sim_mpa, strict=True):
+            w.writerow([f"{v:.10g}" for v in row])
+    paths = {"growth_profile.csv": csv_path}
+    if figure:
+        from endoforce.actin.figures import growth_figure
+
+        fig = growth_figure(result)
+        png = out / "growth_fig5.png"
+        fig.savefig(png, dpi=150)
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+        paths["growth_fig5.png"] = png
+    return paths

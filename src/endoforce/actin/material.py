@@ -1,0 +1,184 @@
+"""Fung hyperelastic actin network with multiplicative growth (SPEC section 7), as NGSolve CFs.
+
+The axisymmetric deformation gradient in (r, theta, z) is
+
+    F = [[1 + du_r/dR, 0, du_r/dZ], [0, 1 + u_r/R, 0], [du_z/dR, 0, 1 + du_z/dZ]],
+
+stored as the 5-vector ``f = (F_rr, F_rz, F_zr, F_zz, F_tt)``. Growth is G = diag(1, 1, G_zz), so
+F_e = F G^-1 divides the z column by G_zz: ``fe = D f`` with D = diag(1, 1/G, 1, 1/G, 1). The energy
+per reference volume is Psi(f, G) = det(G) W(F_e) = G W(D f) with the slightly compressible Fung law
+
+    W = (K_A/2)(1 - J_e)^2 + (mu_A/(2 alpha)) [exp(alpha (J_e^(-2/3) I_1 - 3)) - 1].
+
+Its first and second derivatives in f (first Piola stress P and tangent A) and the derivative
+of P in G (for parameter sensitivities) are written in closed form here. NGSolve's ``Variation``
+of the same energy gives the same residual and tangent by automatic differentiation (the tests
+check both against it and against finite differences); the closed forms, evaluated once per
+integration point (``CacheCF``), assemble faster and give dP/dG, which ``Variation`` does not.
+
+The linear-elastic mode (the paper's "linear strains" runs) uses the small-strain energy
+W_lin = (K_A/2) tr(eps_e)^2 + mu_A |dev eps_e|^2 with eps_e = eps(u) - diag(0, 0, G_zz - 1), the
+linearisation of the Fung law about the undeformed state (same K_A and mu_A).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import ngsolve as ngs
+import numpy as np
+from scipy.optimize import brentq
+
+#: Index of each component in the 5-vector f = (F_rr, F_rz, F_zr, F_zz, F_tt).
+RR, RZ, ZR, ZZ, TT = range(5)
+
+
+@dataclass(frozen=True)
+class FungMaterial:
+    """Moduli of the Fung law (SPEC sections 1 and 7): K_A, mu_A in MPa, alpha dimensionless."""
+
+    K_mpa: float
+    mu_mpa: float
+    alpha: float
+
+
+def displacement_gradient(w: ngs.CoefficientFunction, r: ngs.CoefficientFunction
+                          ) -> ngs.CoefficientFunction:
+    """h = (du_r/dR, du_r/dZ, du_z/dR, du_z/dZ, u_r/R) of a (trial, test or grid) function w.
+
+    F = I + h in the 5-vector storage. u_r/R is only evaluated at interior integration points
+    (never on the axis R = 0, where it is 0/0).
+    """
+    g = ngs.Grad(w)
+    return ngs.CF((g[0, 0], g[0, 1], g[1, 0], g[1, 1], w[0] / r))
+
+
+def _jacobian_parts(fe: ngs.CoefficientFunction):
+    """J = (F_rr F_zz - F_rz F_zr) F_tt, its gradient dJ and Hessian d2J in fe (5-vectors)."""
+    a, b, c, d, t = (fe[i] for i in range(5))
+    j2 = a * d - b * c
+    J = j2 * t
+    dJ = ngs.CF((d * t, -c * t, -b * t, a * t, j2))
+    z = ngs.CF(0.0)
+    d2J = ngs.CF((z, z, z, t, d,
+                  z, z, -t, z, -c,
+                  z, -t, z, z, -b,
+                  t, z, z, z, a,
+                  d, -c, -b, a, z), dims=(5, 5))
+    return J, dJ, d2J
+
+
+def fung_energy_density(f: ngs.CoefficientFunction, G: ngs.CoefficientFunction,
+                        mat: FungMaterial) -> ngs.CoefficientFunction:
+    """Psi = G W(F_e) per reference volume (SPEC section 7), MPa."""
+    fe = ngs.CF((f[RR], f[RZ] / G, f[ZR], f[ZZ] / G, f[TT]))
+    J, _, _ = _jacobian_parts(fe)
+    I1 = ngs.InnerProduct(fe, fe)
+    Ibar = J ** (-2.0 / 3.0) * I1
+    W = (mat.K_mpa / 2) * (1 - J) ** 2 + mat.mu_mpa / (2 * mat.alpha) * (
+        ngs.exp(mat.alpha * (Ibar - 3)) - 1)
+    return G * W
+
+
+def fung_stress_and_tangent(f: ngs.CoefficientFunction, G: ngs.CoefficientFunction,
+                            mat: FungMaterial):
+    """P = dPsi/df, A = d2Psi/df2 and dP/dG of Psi(f, G) = G W(D f), closed form.
+
+    With fe = D f, psi' and psi'' the derivatives of W in fe:
+    P = G D psi',  A = G D psi'' D,  dP/dG = D psi' + G D' psi' + G D psi'' D' f,
+    D' = dD/dG = diag(0, -1/G^2, 0, -1/G^2, 0).
+    """
+    K, mu, al = mat.K_mpa, mat.mu_mpa, mat.alpha
+    iG = 1 / G
+    Dv = ngs.CF((1.0, iG, 1.0, iG, 1.0))
+    D = ngs.CF((1.0, 0, 0, 0, 0, 0, iG, 0, 0, 0, 0, 0, 1.0, 0, 0, 0, 0, 0, iG, 0, 0, 0, 0, 0, 1.0),
+               dims=(5, 5))
+    dD = ngs.CF((0, 0, 0, 0, 0, 0, -iG * iG, 0, 0, 0, 0, 0, 0, 0, 0,
+                 0, 0, 0, -iG * iG, 0, 0, 0, 0, 0, 0), dims=(5, 5))
+    fe = ngs.CF((f[RR], f[RZ] * iG, f[ZR], f[ZZ] * iG, f[TT]))
+    J, dJ, d2J = _jacobian_parts(fe)
+    I1 = ngs.InnerProduct(fe, fe)
+    dI1 = 2 * fe
+    Jm23 = J ** (-2.0 / 3.0)
+    Jm53 = Jm23 / J
+    Ibar = Jm23 * I1
+    dIbar = Jm23 * dI1 - (2.0 / 3.0) * Jm53 * I1 * dJ
+    e = ngs.exp(al * (Ibar - 3))
+    eye = ngs.Id(5)
+    d2Ibar = (Jm23 * 2 * eye
+              - (2.0 / 3.0) * Jm53 * (ngs.OuterProduct(dI1, dJ) + ngs.OuterProduct(dJ, dI1))
+              + (10.0 / 9.0) * Jm53 / J * I1 * ngs.OuterProduct(dJ, dJ)
+              - (2.0 / 3.0) * Jm53 * I1 * d2J)
+    dpsi = -K * (1 - J) * dJ + (mu / 2) * e * dIbar
+    d2psi = (K * ngs.OuterProduct(dJ, dJ) - K * (1 - J) * d2J
+             + (mu / 2) * e * (al * ngs.OuterProduct(dIbar, dIbar) + d2Ibar))
+    P = G * ngs.CF(tuple(Dv[i] * dpsi[i] for i in range(5)))
+    A = G * (D * d2psi * D)
+    dP_dG = P * iG + G * (dD * dpsi) + G * (D * (d2psi * (dD * f)))
+    return P, A, dP_dG
+
+
+def _linear_moduli(mat: FungMaterial) -> np.ndarray:
+    """Small-strain stiffness C (5x5) acting on the strain-like 5-vector of displacement gradients.
+
+    Cauchy stress sigma = K tr(eps) I + 2 mu dev(eps); the work conjugate of
+    h = (u_r,R, u_r,Z, u_z,R, u_z,Z, u_r/R) is (s_rr, s_rz, s_rz, s_zz, s_tt).
+    """
+    K, mu = mat.K_mpa, mat.mu_mpa
+    lam = K - 2.0 * mu / 3.0
+    C = np.zeros((5, 5))
+    for i in (RR, ZZ, TT):
+        for j in (RR, ZZ, TT):
+            C[i, j] = lam + (2 * mu if i == j else 0.0)
+    # eps_rz = (h_rz + h_zr)/2 enters the energy as 2 mu eps_rz^2 = mu (h_rz + h_zr)^2 / 2
+    C[RZ, RZ] = C[RZ, ZR] = C[ZR, RZ] = C[ZR, ZR] = mu
+    return C
+
+
+def linear_stress_and_tangent(h: ngs.CoefficientFunction, growth: ngs.CoefficientFunction,
+                              mat: FungMaterial):
+    """Small-strain counterparts: energy, P = C (h - g e_zz), A = C, dP/dg = -C e_zz.
+
+    ``growth`` is G_zz - 1, the growth eigenstrain in z.
+    """
+    C = _linear_moduli(mat)
+    Ccf = ngs.CF(tuple(C.ravel()), dims=(5, 5))
+    col = ngs.CF(tuple(C[:, ZZ]))
+    he = h - growth * ngs.CF((0.0, 0.0, 0.0, 1.0, 0.0))
+    P = Ccf * he
+    energy = 0.5 * ngs.InnerProduct(P, he)
+    return energy, P, Ccf, -1.0 * col
+
+
+def fung_cauchy_stress_diag(lam_r: float, lam_t: float, lam_z_e: float, mat: FungMaterial
+                            ) -> np.ndarray:
+    """Cauchy stress (s_rr, s_tt, s_zz), MPa, of the Fung law for a diagonal F_e (numpy, exact).
+
+    sigma = (1/J) dW/dF_e F_e^T; for F_e = diag(l1, l2, l3):
+    sigma_ii = -K (1 - J) + (mu/J) e J^(-2/3) (l_i^2 - I_1/3),  e = exp(alpha (Ibar - 3)).
+    """
+    lam = np.array([lam_r, lam_t, lam_z_e], dtype=float)
+    J = float(np.prod(lam))
+    I1 = float(np.sum(lam ** 2))
+    Ibar = J ** (-2.0 / 3.0) * I1
+    e = np.exp(mat.alpha * (Ibar - 3.0))
+    return -mat.K_mpa * (1 - J) + mat.mu_mpa / J * e * J ** (-2.0 / 3.0) * (lam ** 2 - I1 / 3.0)
+
+
+def confined_block_stress(G_zz: float, mat: FungMaterial) -> tuple[float, float]:
+    """Exact homogeneous state of a block grown by G_zz between two frictionless plates.
+
+    F = diag(lam, lam, 1), F_e = diag(lam, lam, 1/G_zz), lam from sigma_rr = 0. Returns
+    (lam, sigma_zz in MPa): the homogeneous-patch reference of the tests.
+    """
+    def srr(lam: float) -> float:
+        return float(fung_cauchy_stress_diag(lam, lam, 1.0 / G_zz, mat)[0])
+
+    lam = brentq(srr, 0.2, 5.0, xtol=1e-14)
+    return lam, float(fung_cauchy_stress_diag(lam, lam, 1.0 / G_zz, mat)[2])
+
+
+__all__ = [
+    "FungMaterial", "confined_block_stress", "displacement_gradient", "fung_cauchy_stress_diag",
+    "fung_energy_density", "fung_stress_and_tangent", "linear_stress_and_tangent",
+]
