@@ -69,13 +69,17 @@ class InversionOptions:
     check_reachability: bool = True
     h_face_nm: float | None = None
     order: int | None = None
+    #: gauss-newton start: grow the start profile to the required peak pull, but no further
+    #: than this t (near the model's limit point the start state is too stiff to move from).
+    start_t_max: float = 5.0
 
 
 @dataclass(frozen=True)
 class InversionResult:
     """A fitted growth profile and how well its simulated force matches the target (SPEC 8, 10).
 
-    g is on r_nm read as the reference radius R; f_sim_mpa is spatial (membrane point x = r_nm),
+    g is on r_nm read as the reference radius R, g = (q - min q)/(max q - min q) for the fitted
+    growth amount q(R) (G_zz = 1 + q(R) exp(-Z^2/Z_p^2)), t = max q; f_sim_mpa is spatial (membrane point x = r_nm),
     f_sim_ref_mpa the same tractions at R = r_nm. E_A is spatial (SPEC section 8), E_A_reference
     the reference-frame diagnostic; both normalised when ``normalised`` (linear-strain runs).
     reachable: the fit regrown from t = 0 along tau q_fit converged with min J_e > 0 (min_Je).
@@ -83,6 +87,7 @@ class InversionResult:
 
     r_nm: np.ndarray
     g: np.ndarray
+    q: np.ndarray
     f_target_mpa: np.ndarray
     f_sim_mpa: np.ndarray
     f_sim_ref_mpa: np.ndarray
@@ -187,7 +192,17 @@ def invert(r_nm: np.ndarray, f_target_mpa: np.ndarray, params: Params,
         info.update(signs=list(run.signs), step=options.step)
         coeffs = None
     else:
-        ev0 = model.grow(g0, stop)
+        start_stop = stop if linear else Stop(t=options.start_t_max,
+                                               peak_pull_mpa=stop.peak_pull_mpa)
+        try:
+            ev0 = model.grow(g0, start_stop)
+        except ForwardFailure as exc:
+            if exc.last is None:
+                raise
+            ev0 = exc.last
+            say(f"gauss-newton: the start profile cannot reach the stop target ({exc}); "
+                f"starting from its last converged state, t = {ev0.t:.3g}")
+            info["start_failure"] = str(exc)
         c0 = model.basis.project_nonnegative(r_nm, ev0.q_on_r)
         run = gauss_newton_fit(model, f_target, c0, normalised=normalised, initial=ev0,
                                options=options.gauss_newton, progress=say)
@@ -218,11 +233,13 @@ def invert(r_nm: np.ndarray, f_target_mpa: np.ndarray, params: Params,
         say(f"reachability: {'reachable' if reachable else 'NOT reachable'}, min J_e {min_Je:.3f}")
     q = ev.q_on_r
     t_amount = float(q.max())
-    g = q / t_amount if t_amount > 0 else normalise(q)
+    # shifted to min 0 like the LGT g: a uniform part of q is (nearly) force-free, so only the
+    # shape above the minimum is determined by the force
+    g = normalise(q)
     R_half = hole_radius(r_nm, g)
     width, width_rel = width_20_80(r_nm, g)
     result = InversionResult(
-        r_nm=r_nm, g=g, f_target_mpa=f_target, f_sim_mpa=ev.f_sim_mpa,
+        r_nm=r_nm, g=g, q=q, f_target_mpa=f_target, f_sim_mpa=ev.f_sim_mpa,
         f_sim_ref_mpa=ev.f_sim_ref_mpa,
         E_A=fit_error(r_nm, ev.f_sim_mpa, f_target, normalised),
         E_A_reference=fit_error(r_nm, ev.f_sim_ref_mpa, f_target, normalised),

@@ -71,7 +71,14 @@ class ForwardModel(Protocol):
 
 
 class ForwardFailure(RuntimeError):
-    """A forward solve did not converge (Newton failed or an element inverted)."""
+    """A forward solve did not converge (Newton failed or an element inverted).
+
+    ``last`` is the last converged state on the way, if the model reports one.
+    """
+
+    def __init__(self, message: str, last: ForwardEval | None = None) -> None:
+        super().__init__(message)
+        self.last = last
 
 
 @dataclass(frozen=True)

@@ -32,8 +32,17 @@ class GaussNewtonOptions:
     smoothness: float = 1e-4
     initial_damping: float = 1e-3
     rtol: float = 1e-4
+    #: stop when the misfit part of the cost is below this (an exact fit, e.g. synthetic data)
+    atol: float = 1e-12
+    #: largest change of q per step, relative to max q (keeps warm-started solves close)
+    max_step: float = 0.5
     target_error: float = 0.0
     max_wall_time_s: float = float("inf")
+    #: Rounds of iteratively reweighted least squares towards the L1 misfit that E_A measures
+    #: (weights 1/sqrt(e^2 + (irls_floor max|f_A|)^2), e the pointwise misfit); 0: plain L2.
+    irls_rounds: int = 0
+    irls_floor: float = 0.02
+    irls_iterations: int = 4
 
 
 @dataclass(frozen=True)
@@ -57,16 +66,50 @@ def gauss_newton_fit(model: ForwardModel, f_target_mpa: np.ndarray, c0: np.ndarr
                      normalised: bool, initial: ForwardEval | None = None,
                      options: GaussNewtonOptions = GaussNewtonOptions(),
                      progress: Callable[[str], None] | None = None) -> GaussNewtonRun:
-    """Fit c >= 0 so that f_sim(c) matches f_target in the spatial frame (module docstring)."""
+    """Fit c >= 0 so that f_sim(c) matches f_target in the spatial frame (module docstring).
+
+    With ``options.irls_rounds`` > 0 the L2 fit is followed by that many reweighted fits that
+    approach the L1 norm of E_A; the counters and histories add up over all rounds.
+    """
+    run = _lm(model, f_target_mpa, c0, normalised=normalised, initial=initial, options=options,
+              progress=progress, extra_weights=None, max_iterations=options.max_iterations)
+    f_t = np.asarray(f_target_mpa, dtype=float)
+    floor = options.irls_floor * float(np.max(np.abs(f_t)))
+    for k in range(options.irls_rounds):
+        e = run.state.f_sim_mpa - f_t
+        wts = 1.0 / np.sqrt(e * e + floor * floor)
+        say = progress or (lambda _msg: None)
+        say(f"gauss-newton: IRLS round {k + 1}")
+        nxt = _lm(model, f_t, run.coeffs, normalised=normalised, initial=run.state,
+                  options=options, progress=progress, extra_weights=wts / wts.mean(),
+                  max_iterations=options.irls_iterations)
+        hist = run.history + nxt.history[1:]
+        if nxt.history[-1] > run.history[-1]:
+            run = GaussNewtonRun(run.state, run.coeffs, hist, run.iterations + nxt.iterations,
+                                 run.forward_solves + nxt.forward_solves,
+                                 run.jacobians + nxt.jacobians, run.converged, run.message)
+            break
+        run = GaussNewtonRun(nxt.state, nxt.coeffs, hist, run.iterations + nxt.iterations,
+                             run.forward_solves + nxt.forward_solves,
+                             run.jacobians + nxt.jacobians, nxt.converged, nxt.message)
+    return run
+
+
+def _lm(model: ForwardModel, f_target_mpa: np.ndarray, c0: np.ndarray, *, normalised: bool,
+        initial: ForwardEval | None, options: GaussNewtonOptions,
+        progress: Callable[[str], None] | None, extra_weights: np.ndarray | None,
+        max_iterations: int) -> GaussNewtonRun:
     say = progress or (lambda _msg: None)
     r = model.r_nm
     f_t = np.asarray(f_target_mpa, dtype=float)
-    sw = np.sqrt(_weights(r))
+    w = _weights(r) if extra_weights is None else _weights(r) * extra_weights
+    sw = np.sqrt(w)
     S = float(np.sqrt(np.sum((sw * f_t) ** 2)))
     n = model.basis.n
     c = np.maximum(np.asarray(c0, dtype=float), 0.0)
     c_s = max(float(c.max()), 1e-12)
     D2 = np.diff(np.eye(n), 2, axis=0) * np.sqrt(options.smoothness) / c_s
+    Phi = model.basis.matrix(r)
     start = time.perf_counter()
     solves = jacobians = 0
 
@@ -76,8 +119,17 @@ def gauss_newton_fit(model: ForwardModel, f_target_mpa: np.ndarray, c0: np.ndarr
     def cost(ev: ForwardEval, cc: np.ndarray) -> float:
         return 0.5 * float(np.sum(residual(ev) ** 2) + np.sum((D2 @ cc) ** 2))
 
-    solves += 1
-    ev = model.solve_coeffs(c, initial)
+    if initial is not None and initial.coeffs is not None and np.array_equal(initial.coeffs, c):
+        ev = initial
+    else:
+        try:
+            solves += 1
+            ev = model.solve_coeffs(c, initial)
+        except ForwardFailure:
+            if initial is None:
+                raise
+            solves += 1
+            ev = model.solve_coeffs(c, None)
     J_now = cost(ev, c)
     history = [fit_error(r, ev.f_sim_mpa, f_t, normalised)]
     say(f"gauss-newton: start E_A = {history[-1]:.4f}")
@@ -86,7 +138,7 @@ def gauss_newton_fit(model: ForwardModel, f_target_mpa: np.ndarray, c0: np.ndarr
     iterations = 0
     converged = False
     message = "maximum iterations reached"
-    while iterations < options.max_iterations:
+    while iterations < max_iterations:
         if jac is None:
             jacobians += 1
             jac = (sw[:, None] * model.jacobian(ev)) / S
@@ -95,14 +147,23 @@ def gauss_newton_fit(model: ForwardModel, f_target_mpa: np.ndarray, c0: np.ndarr
         A = np.vstack([jac, D2, np.sqrt(mu) * np.diag(scale)])
         b = -np.concatenate([residual(ev), D2 @ c, np.zeros(n)])
         step = lsq_linear(A, b, bounds=(-c, np.inf), method="bvls").x
+        dq = float(np.max(np.abs(Phi @ step)))
+        q_max = max(float(np.max(Phi @ c)), 1e-12)
+        if dq > options.max_step * q_max:
+            step *= options.max_step * q_max / dq
         predicted = J_now - 0.5 * float(np.sum((A[: len(b) - n] @ step - b[: len(b) - n]) ** 2))
         c_new = np.maximum(c + step, 0.0)
-        try:
-            solves += 1
-            ev_new = model.solve_coeffs(c_new, ev)
-        except ForwardFailure as exc:
+        ev_new = None
+        for warm in (ev, None):  # warm start; if that fails, regrow from t = 0
+            try:
+                solves += 1
+                ev_new = model.solve_coeffs(c_new, warm)
+                break
+            except ForwardFailure as exc:
+                say(f"gauss-newton: iteration {iterations} forward failed "
+                    f"({'warm' if warm is not None else 'cold'} start: {exc})")
+        if ev_new is None:
             mu *= 10.0
-            say(f"gauss-newton: iteration {iterations} forward failed ({exc}); damping {mu:.1e}")
             continue
         J_new = cost(ev_new, c_new)
         gain = (J_now - J_new) / max(predicted, 1e-300)
@@ -114,6 +175,9 @@ def gauss_newton_fit(model: ForwardModel, f_target_mpa: np.ndarray, c0: np.ndarr
             mu *= max(1.0 / 3.0, 1.0 - (2.0 * gain - 1.0) ** 3) if gain > 0 else 2.0
             say(f"gauss-newton: iteration {iterations} E_A = {history[-1]:.4f} "
                 f"(cost {J_now:.3e}, damping {mu:.1e})")
+            if J_now - 0.5 * float(np.sum((D2 @ c) ** 2)) < options.atol:
+                converged, message = True, "exact fit (misfit below atol)"
+                break
             if rel < options.rtol:
                 converged, message = True, "relative cost decrease below rtol"
                 break

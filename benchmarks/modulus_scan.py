@@ -1,0 +1,56 @@
+"""Modulus scan of the full-magnitude fit (SPEC sections 8-9): which mu_A can carry f_A?
+
+For mu_A in {20, 40, 60, 80, 120, 160} kPa (K_A = 10 mu_A) fit the baseline required force at
+full magnitude by gauss-newton and report: Newton converged, reachable (regrown along tau q_fit
+with min J_e > 0), min J_e, max elastic strain, E_A, t. The paper: about 80 kPa is needed.
+Usage: .venv/bin/python benchmarks/modulus_scan.py [--wall spring] [--method paper]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from endoforce.balance import compute_forces
+from endoforce.inverse import ForwardFailure, InversionOptions, invert
+from endoforce.params import Params
+
+MU_A_KPA = (20, 40, 60, 80, 120, 160)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--wall", default="continuum", choices=("continuum", "spring"))
+    ap.add_argument("--method", default="gauss-newton", choices=("gauss-newton", "paper"))
+    ap.add_argument("--h-face", type=float, default=None)
+    ap.add_argument("--out", default=str(Path(__file__).parent / "out" / "modulus_scan.json"))
+    args = ap.parse_args()
+    base = Params()
+    fb = compute_forces(base, wall=args.wall)
+    rows = []
+    print(f"{'mu_A kPa':>8} {'E_A':>7} {'reach':>6} {'min Je':>7} {'max eps':>8} {'t':>6} "
+          f"{'hole nm':>8} {'solves':>6} {'s':>6}")
+    for mu_kpa in MU_A_KPA:
+        p = base.replace(mu_A=mu_kpa * 1e-3)
+        try:
+            res = invert(fb.r_nm, fb.f_A_mpa, p, args.method,
+                         options=InversionOptions(h_face_nm=args.h_face))
+            row = dict(mu_A_kPa=mu_kpa, ok=True, **res.summary())
+            print(f"{mu_kpa:8d} {res.E_A:7.4f} {str(res.reachable):>6} {res.min_Je:7.3f} "
+                  f"{res.max_strain:8.3f} {res.t:6.2f} {res.hole_radius_spatial_nm:8.1f} "
+                  f"{res.forward_solves:6d} {res.wall_time_s:6.1f}")
+        except (ForwardFailure, RuntimeError) as exc:
+            row = dict(mu_A_kPa=mu_kpa, ok=False, error=str(exc))
+            print(f"{mu_kpa:8d}  failed: {exc}")
+        rows.append(row)
+    works = [r["mu_A_kPa"] for r in rows if r.get("ok") and r.get("reachable")
+             and r.get("E_A", 1.0) <= 0.05]
+    print(f"smallest mu_A with a reachable fit and E_A <= 0.05: "
+          f"{min(works) if works else 'none'} kPa (paper: about 80 kPa)")
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps(rows, indent=2))
+
+
+if __name__ == "__main__":
+    main()
