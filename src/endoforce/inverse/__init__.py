@@ -79,9 +79,10 @@ class InversionResult:
     """A fitted growth profile and how well its simulated force matches the target (SPEC 8, 10).
 
     g is on r_nm read as the reference radius R, g = (q - min q)/(max q - min q) for the fitted
-    growth amount q(R) (G_zz = 1 + q(R) exp(-Z^2/Z_p^2)), t = max q; f_sim_mpa is spatial (membrane point x = r_nm),
-    f_sim_ref_mpa the same tractions at R = r_nm. E_A is spatial (SPEC section 8), E_A_reference
-    the reference-frame diagnostic; both normalised when ``normalised`` (linear-strain runs).
+    growth amount q(R) (G_zz = 1 + q(R) exp(-Z^2/Z_p^2)), t = max q; f_sim_mpa is spatial
+    (membrane point x = r_nm), f_sim_ref_mpa the same tractions at R = r_nm. E_A is spatial
+    (SPEC section 8), E_A_reference the reference-frame diagnostic; both normalised when
+    ``normalised`` (linear-strain runs).
     reachable: the fit regrown from t = 0 along tau q_fit converged with min J_e > 0 (min_Je).
     """
 
