@@ -176,7 +176,11 @@ class GrowthResult:
     max_strain : max principal elastic strain |E_e| (Green-Lagrange; small strain if linear).
     min_Je : minimum elastic volume ratio at the integration points.
     peak_pull_mpa : max(-f_sim); net_force_rel : int 2 pi R f_ref dR / int 2 pi R |f_ref| dR
-    (exact FE integrals). newton_history : per step, the free-residual norms of its iterations.
+    (exact FE integral over the face / quadrature); net_force_spatial_rel : the same in the
+    spatial frame, int 2 pi x f_sim dx over the whole deformed face (trapezoid on the face
+    samples). The face may extend beyond r_nm[-1] (x(R_A) > R_A): a grid integral over
+    0..R_A then misses that strip.
+    newton_history : per step, the free-residual norms of its Newton iterations.
     """
 
     r_nm: np.ndarray
@@ -194,6 +198,7 @@ class GrowthResult:
     min_Je: float
     peak_pull_mpa: float
     net_force_rel: float
+    net_force_spatial_rel: float
     converged: bool
     linear: bool
     ndof: int
@@ -568,8 +573,10 @@ class GrowthModel:
         f_ref_grid[r_grid > self.face_length_nm] = 0.0
         net = float(coef @ self._face_ones)
         gross = float(np.trapezoid(2 * np.pi * R * np.abs(f_ref), R)) or 1.0
+        net_sp = float(np.trapezoid(2 * np.pi * x * f_sp, x))
+        gross_sp = float(np.trapezoid(2 * np.pi * x * np.abs(f_sp), x)) or 1.0
         return dict(f_grid=f_grid, f_ref_grid=f_ref_grid, x=x, f_sp=f_sp, f_ref=f_ref,
-                    peak=float(np.max(-f_sp)), net=net / gross)
+                    peak=float(np.max(-f_sp)), net=net / gross, net_sp=net_sp / gross_sp)
 
     def _spatial_derivative(self, result: GrowthResult, dgf: ngs.GridFunction,
                             dreact: np.ndarray) -> np.ndarray:
@@ -608,7 +615,8 @@ class GrowthModel:
             face_R_nm=self._face_R.copy(), face_x_nm=post["x"], face_f_mpa=post["f_sp"],
             face_f_ref_mpa=post["f_ref"], t=float(t), steps=steps, newton_iterations=iters,
             failed_steps=failed, max_strain=max_strain, min_Je=min_je,
-            peak_pull_mpa=post["peak"], net_force_rel=post["net"], converged=converged,
+            peak_pull_mpa=post["peak"], net_force_rel=post["net"],
+            net_force_spatial_rel=post["net_sp"], converged=converged,
             linear=self.options.linear, ndof=self.ndof, wall_time_s=wall,
             newton_history=tuple(tuple(h) for h in history), model=self,
             state=_State(self.u.vec.FV().NumPy().copy(), self._q.vec.FV().NumPy().copy()))

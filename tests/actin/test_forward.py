@@ -1,0 +1,111 @@
+"""GrowthModel API: stop criteria, fixed-q solves, sensitivities, errors, output files."""
+
+import csv
+
+import numpy as np
+import pytest
+
+from endoforce.actin.forward import (
+    GrowthConvergenceError,
+    GrowthModel,
+    GrowthOptions,
+    StopCriterion,
+    tanh_profile,
+)
+from endoforce.actin.io import read_growth_profile, write_growth_outputs
+from endoforce.params import Params
+
+COARSE = GrowthOptions(order=2, h_face_nm=4.0, h_far_nm=20.0)
+R_GRID = np.linspace(0.0, 100.0, 201)
+
+
+@pytest.fixture(scope="module")
+def model():
+    return GrowthModel(Params(), COARSE)
+
+
+@pytest.fixture(scope="module")
+def grown(model):
+    return model.solve(tanh_profile(), StopCriterion(t=2.0), R_GRID)
+
+
+def test_tanh_profile_is_the_paper_start():
+    g = tanh_profile(52.5, 0.16)
+    assert g(np.array([52.5]))[0] == pytest.approx(0.5)
+    assert g(np.array([0.0]))[0] < 1e-3 and g(np.array([100.0]))[0] > 0.999
+
+
+def test_stop_criterion_needs_a_target():
+    with pytest.raises(ValueError, match="at least one"):
+        StopCriterion()
+    with pytest.raises(ValueError, match="positive"):
+        StopCriterion(t=-1.0)
+
+
+def test_stop_at_peak_pull_and_at_peak_strain(model):
+    res = model.solve(tanh_profile(), StopCriterion(peak_pull_mpa=0.2), R_GRID)
+    assert res.peak_pull_mpa == pytest.approx(0.2, rel=1.01e-3)
+    res = model.solve(tanh_profile(), StopCriterion(peak_strain=0.1), R_GRID)
+    assert res.max_strain == pytest.approx(0.1, rel=1.01e-3)
+    assert res.t > 0 and res.steps >= 1
+
+
+def test_solve_fixed_reproduces_solve_and_warm_starts(model, grown):
+    g = tanh_profile()
+    cold = model.solve_fixed(lambda R: 2.0 * g(R), R_GRID)
+    assert cold.t == 1.0
+    assert np.max(np.abs(cold.f_sim_mpa - grown.f_sim_mpa)) < 1e-8
+    warm = model.solve_fixed(lambda R: 2.05 * g(R), R_GRID, start=grown)
+    assert warm.steps == 1 and warm.newton_iterations <= 3
+
+
+def test_sensitivity_matches_finite_differences_in_the_spatial_frame(model, grown):
+    g = tanh_profile()
+    basis = [lambda R, c=c: np.exp(-((R - c) / 12.0) ** 2) for c in (25.0, 55.0, 80.0)]
+    S = model.sensitivity(grown, basis)
+    assert S.shape == (len(R_GRID), 3)
+    eps = 1e-4
+    for j, b in enumerate(basis):
+        plus = model.solve_fixed(lambda R, b=b: 2.0 * g(R) + eps * b(R), R_GRID, start=grown)
+        minus = model.solve_fixed(lambda R, b=b: 2.0 * g(R) - eps * b(R), R_GRID, start=grown)
+        fd = (plus.f_sim_mpa - minus.f_sim_mpa) / (2 * eps)
+        assert np.linalg.norm(S[:, j] - fd) < 1e-5 * np.linalg.norm(fd)
+
+
+def test_sensitivity_rejects_a_foreign_result(grown):
+    other = GrowthModel(Params(), COARSE)
+    with pytest.raises(ValueError, match="not produced"):
+        other.sensitivity(grown, [lambda R: np.ones_like(R)])
+
+
+def test_failure_raises_with_the_last_converged_state(model):
+    tight = GrowthModel(Params(), GrowthOptions(**{**COARSE.__dict__, "max_steps": 3,
+                                                   "dt_initial": 0.1, "dt_max": 0.1}))
+    with pytest.raises(GrowthConvergenceError) as err:
+        tight.solve(tanh_profile(), StopCriterion(t=5.0), R_GRID)
+    last = err.value.last_result
+    assert last is not None and 0 < last.t < 5.0 and last.converged
+
+
+def test_unreachable_target_raises(model):
+    opts = GrowthOptions(**{**COARSE.__dict__, "t_max": 0.5})
+    with pytest.raises(GrowthConvergenceError, match="not reached"):
+        GrowthModel(Params(), opts).solve(tanh_profile(), StopCriterion(peak_pull_mpa=0.5))
+
+
+def test_edge_beyond_the_network_is_zero(grown):
+    beyond = grown.r_nm > grown.face_x_nm[-1]
+    assert np.all(grown.f_sim_mpa[beyond] == 0.0)
+
+
+def test_growth_outputs_have_the_spec_columns(grown, tmp_path):
+    g = tanh_profile()
+    paths = write_growth_outputs(grown, g, None, tmp_path)
+    with open(paths["growth_profile.csv"]) as fh:
+        rows = list(csv.DictReader(fh))
+    assert list(rows[0]) == ["r_nm", "g", "f_target_mpa", "f_sim_mpa"]
+    assert len(rows) == len(R_GRID)
+    assert float(rows[10]["f_sim_mpa"]) == pytest.approx(grown.f_sim_mpa[10], rel=1e-8)
+    assert paths["growth_fig5.png"].stat().st_size > 10_000
+    profile = read_growth_profile(paths["growth_profile.csv"])
+    assert np.allclose(profile(R_GRID), g(R_GRID), atol=1e-9)
