@@ -20,9 +20,10 @@ Contract (the growth inversion, ``endoforce.inverse``, calls this; keep it stabl
     q(tau) = q_start + tau (q - q_start), tau 0 -> 1, from ``start`` (a previous result: warm start)
     or from the undeformed state (then this is the "regrow from t = 0" reachability check).
     ``result.t`` is tau (1.0 when converged).
-``GrowthModel.sensitivity(result, basis) -> ndarray (len(result.r_nm), len(basis))``
+``GrowthModel.sensitivity(result, basis, frame="spatial") -> ndarray (len(r_nm), len(basis))``
     d f_sim(x_i) / d c_j for q = sum_j c_j basis_j(R) at the converged state of ``result``, in the
-    spatial frame at fixed grid points x_i, including the face sliding (x = R + u_r depends on c).
+    spatial frame at fixed grid points x_i, including the face sliding (x = R + u_r depends on c),
+    exact for the interpolated output; ``frame="reference"`` gives d f_sim_ref / d c_j.
     One back-solve per basis function with the factorised tangent; dr/dc from the closed-form
     dP/dG of the same energy (``material.fung_stress_and_tangent``).
 ``tanh_profile(r0_nm=52.5, eta_per_nm=0.16)``: g = (1/2)(tanh(eta (R - r0)) + 1) (SPEC section 8).
@@ -379,12 +380,17 @@ class GrowthModel:
             q0, u0 = np.zeros_like(q_ip), None
         return self._march(q0, q_ip - q0, StopCriterion(t=1.0), self._grid(r_nm), u0)
 
-    def sensitivity(self, result: GrowthResult, basis: list[Profile]) -> np.ndarray:
+    def sensitivity(self, result: GrowthResult, basis: list[Profile],
+                    frame: str = "spatial") -> np.ndarray:
         """d f_sim(x_i)/d c_j, q = sum_j c_j basis_j(R), at ``result``'s state (module docstring).
 
-        Spatial frame at fixed x_i = result.r_nm, including the sliding of the face. Grid points
-        beyond the network edge (f_sim = 0 there) get 0.
+        ``frame="spatial"`` (default): d result.f_sim_mpa / dc at fixed x_i = result.r_nm,
+        including the sliding of the face, the exact derivative of the interpolated output;
+        grid points beyond the network edge (f_sim = 0 there) get 0.
+        ``frame="reference"``: d result.f_sim_ref_mpa / dc at fixed reference R_i = result.r_nm.
         """
+        if frame not in ("spatial", "reference"):
+            raise ValueError(f"frame={frame!r}: use 'spatial' or 'reference'")
         self._check_own(result)
         self._load_state(result.state)
         with ngs.TaskManager():
@@ -403,7 +409,13 @@ class GrowthModel:
                 dR.data = self._tan.mat * dgf.vec
                 dR.data += self._dres.vec
                 react = dR.FV().NumPy()[self._face_dofs]
-                out[:, j] = self._spatial_derivative(result, dgf, react)
+                if frame == "spatial":
+                    out[:, j] = self._spatial_derivative(result, dgf, react)
+                else:
+                    _, df_ref, _, _ = self._face_fields(dgf, react)
+                    col = np.interp(result.r_nm, self._face_R, df_ref)
+                    col[result.r_nm > self.face_length_nm] = 0.0
+                    out[:, j] = col
         return out
 
     def displacement_function(self, result: GrowthResult) -> ngs.GridFunction:
