@@ -11,7 +11,8 @@ in a worker, and with the default BLAS threads), of the synchronous runner
 speed-up; the Dask per-point overhead (1-worker time minus loop time, per point); the cluster
 start-up and first-point (imports, first mesh) costs, which a real study pays once per worker.
 Run: .venv/bin/python benchmarks/bench_study.py
-[--wall spring] [--points 16] [--repeat 2]; each number is the best of the repeats.
+[--wall spring] [--points 16] [--repeat 2] [--h-contact 0.5]; each number is the best of
+the repeats.
 """
 
 from __future__ import annotations
@@ -30,16 +31,20 @@ from endoforce.study import evaluate_point, load_study, run_study
 from endoforce.study.runner import SINGLE_THREAD_ENV
 
 
-def study(n_points: int, wall: str) -> dict:
+def study(n_points: int, wall: str, h_contact_nm: float | None = None) -> dict:
     # E_W from 55 to 220 MPa (the E_W study's range); distinct values defeat the model cache.
-    return {"study": {"name": "bench", "wall": wall, "outputs": ["F_A_pN", "R_W_nm"]},
+    spec = {"study": {"name": "bench", "wall": wall, "outputs": ["F_A_pN", "R_W_nm"]},
             "vary": {"E_W": {"start": 55.0, "stop": 220.0, "num": n_points}}}
+    if h_contact_nm is not None:
+        spec["forces"] = {"h_contact_nm": h_contact_nm}
+    return spec
 
 
-def warm_up(wall: str = "continuum") -> None:
+def warm_up(wall: str = "continuum", h_contact_nm: float | None = None) -> None:
     """Import everything and solve one point (E_W = 300 MPa, outside the timed set, so the
     timed points still build their own FE models): first-call costs stay out of the timings."""
-    evaluate_point(load_study(study(1, wall) | {"vary": {"E_W": [300.0]}}).points()[0])
+    spec = study(1, wall, h_contact_nm) | {"vary": {"E_W": [300.0]}}
+    evaluate_point(load_study(spec).points()[0])
 
 
 def clear_model_cache() -> None:
@@ -62,7 +67,7 @@ def timed_loop(spec: dict, blas_threads: int | None) -> tuple[float, list[float]
 
 
 def timed_dask(spec: dict, n_workers: int, out: Path,
-               wall: str) -> tuple[float, float, float, list[float]]:
+               wall: tuple[str, float | None]) -> tuple[float, float, float, list[float]]:
     from distributed import Client, LocalCluster
 
     t0 = time.perf_counter()
@@ -72,7 +77,7 @@ def timed_dask(spec: dict, n_workers: int, out: Path,
     client.wait_for_workers(n_workers)
     startup = time.perf_counter() - t0
     t_warm = time.perf_counter()
-    client.run(warm_up, wall)
+    client.run(warm_up, *wall)
     warm = time.perf_counter() - t_warm
     try:
         t1 = time.perf_counter()
@@ -104,11 +109,15 @@ def main() -> None:
     ap.add_argument("--wall", default="continuum", choices=("continuum", "spring"))
     ap.add_argument("--points", type=int, default=16)
     ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--h-contact", type=float, default=None,
+                    help="contact-face element size, nm (default: the wall's default, 1 nm); "
+                         "0.5 makes each point ~4x more work")
     args = ap.parse_args()
-    spec = study(args.points, args.wall)
+    spec = study(args.points, args.wall, args.h_contact)
+    wall = (args.wall, args.h_contact)
     print(f"machine: {machine()}")
     t0 = time.perf_counter()
-    warm_up(args.wall)
+    warm_up(*wall)
     first_point = time.perf_counter() - t0
     t_loop = t_loop_mt = t_sync = t1 = t2 = start1 = start2 = warm1 = float("inf")
     for rep in range(args.repeat):  # best of --repeat: the machine may be shared
@@ -121,16 +130,17 @@ def main() -> None:
             t0 = time.perf_counter()
             run_study(spec, Path(tmp) / "sync", scheduler="synchronous", progress=False)
             t_sync = min(t_sync, time.perf_counter() - t0)
-            t, s, w, v1 = timed_dask(spec, 1, Path(tmp) / "w1", args.wall)
+            t, s, w, v1 = timed_dask(spec, 1, Path(tmp) / "w1", wall)
             t1, start1, warm1 = min(t1, t), min(start1, s), min(warm1, w)
-            t, s, _, v2 = timed_dask(spec, 2, Path(tmp) / "w2", args.wall)
+            t, s, _, v2 = timed_dask(spec, 2, Path(tmp) / "w2", wall)
             t2, start2 = min(t2, t), min(start2, s)
         for v in (v1, v2):
             np.testing.assert_allclose(v, ref, rtol=1e-9)
         print(f"repeat {rep + 1}: loop {t_loop:.2f} s, 1 worker {t1:.2f} s, "
               f"2 workers {t2:.2f} s (best so far)", flush=True)
     n = args.points
-    print(f"{n}-point forces study, wall={args.wall}; first point in a fresh process "
+    print(f"{n}-point forces study, wall={args.wall}, h_contact={args.h_contact or 'default'}"
+          f"; first point in a fresh process "
           f"{first_point:.2f} s (imports, first mesh), in a fresh worker {warm1:.2f} s")
     print(f"plain loop, 1 BLAS thread   {t_loop:7.2f} s  ({t_loop / n:.3f} s/point)")
     print(f"plain loop, default BLAS    {t_loop_mt:7.2f} s  ({t_loop_mt / n:.3f} s/point)")

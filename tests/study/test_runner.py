@@ -277,3 +277,26 @@ def test_growth_stage_grows_the_tanh_profile_to_the_required_peak_pull(tmp_path,
     assert 0 < float(rows[0]["growth_E_A"]) < 1
     with pytest.raises(Exception, match=r"unknown key in \[growth\] 'h_face'"):
         load_study(dict(spec, growth={"h_face": 4.0}))
+
+
+def test_forces_options_reach_compute_forces(tmp_path, monkeypatch):
+    import endoforce.balance as balance
+
+    seen = []
+    real = balance.compute_forces
+
+    def spy(params, **kwargs):
+        seen.append(kwargs)
+        return real(params, **{k: v for k, v in kwargs.items() if k != "wall_options"})
+
+    monkeypatch.setattr(balance, "compute_forces", spy)
+    spec = {"study": {"name": "m", "wall": "continuum"},
+            "forces": {"include_coat": False, "h_contact_nm": 0.5, "order": 3},
+            "vary": {"wall": ["continuum", "spring"]}}
+    monkeypatch.setattr(balance, "solve_wall", lambda model, shape, params, r_nm, options:
+                        balance.solve_spring_wall(shape, params, r_nm))
+    res = run_study(spec, tmp_path / "out", scheduler="synchronous", progress=False)
+    assert res.n_ok == 2, res.failures
+    assert seen[0] == {"wall": "continuum", "include_coat": False,
+                       "wall_options": {"h_contact_nm": 0.5, "order": 3}}
+    assert seen[1] == {"wall": "spring", "include_coat": False}  # mesh options: continuum only

@@ -93,6 +93,9 @@ def test_base_overrides_apply_to_every_point_and_accept_units():
     ({"invert": {"method": "paper"}}, r"\[invert\] options given but 'invert' is not in run"),
     ({"forces": {"include_coat": "no"}}, r"\[forces\] include_coat='no' is not one of"),
     ({"bootstrap": {"samples": 10}}, r"\[bootstrap\] is only allowed with mode"),
+    ({"forces": {"h_contact_nm": -1.0}}, r"\[forces\] h_contact_nm=-1.0 must be a positive"),
+    ({"forces": {"order": 1}}, r"\[forces\] order=1 must be an integer >= 2"),
+    ({"forces": {"h_contact": 1.0}}, r"unknown key in \[forces\].*'h_contact_nm'"),
 ])
 def test_invalid_study_gives_a_clear_error(tables, message):
     with pytest.raises(StudyError, match=message):

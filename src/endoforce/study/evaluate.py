@@ -11,7 +11,13 @@ from typing import Any
 
 import numpy as np
 
-from endoforce.study.spec import CURVE_STEP_NM, INVERT_KWARGS, OUTPUTS, StudyPoint
+from endoforce.study.spec import (
+    CURVE_STEP_NM,
+    INVERT_KWARGS,
+    OUTPUTS,
+    WALL_OPTIONS,
+    StudyPoint,
+)
 
 #: The paper's linear-strain runs stop at a peak strain of 0.1 (SPEC section 7).
 LINEAR_PEAK_STRAIN = 0.1
@@ -28,6 +34,9 @@ def evaluate_point(point: StudyPoint) -> dict[str, Any]:
 
     params = point.params
     options = dict(point.forces_options)
+    wall_options = {k: options.pop(k) for k in WALL_OPTIONS if k in options}
+    if wall_options and point.wall == "continuum":
+        options["wall_options"] = wall_options
     if point.halves is not None:
         shape = shape_from_halves(point.profiles, point.selection, point.halves)
         params = params.replace(A=shape.A_nm, beta=shape.beta_per_nm2)

@@ -86,6 +86,9 @@ FORCES_OPTIONS: dict[str, tuple[Any, ...]] = {
     "include_coat": (True, False),
     "membrane_form": ("full", "paper"),
 }
+#: Numeric [forces] keys passed to the continuum wall model (wall_options of compute_forces):
+#: contact-face element size and element order (SPEC section 5: converge the mesh yourself).
+WALL_OPTIONS = {"h_contact_nm": float, "order": int}
 _STUDY_KEYS = ("name", "description", "reproduces", "run", "wall", "selection", "profiles",
                "outputs", "mode")
 _BOOTSTRAP_KEYS = ("samples", "seed", "resample", "bands", "sample")
@@ -415,10 +418,19 @@ def _parse(data: dict[str, Any], where: str, folder: Path, src: str | None) -> S
 
     forces_table = _table(data, "forces", where)
     for key, value in forces_table.items():
+        if key in WALL_OPTIONS:
+            kind = WALL_OPTIONS[key]
+            ok = (not isinstance(value, bool) and isinstance(value, (int, float))
+                  and (kind is float or isinstance(value, int)) and value > 0
+                  and (key != "order" or value >= 2))
+            if not ok:
+                need = "a positive number" if kind is float else "an integer >= 2"
+                raise StudyError(f"{where}: [forces] {key}={value!r} must be {need}")
+            continue
         if key not in FORCES_OPTIONS:
+            known = [*FORCES_OPTIONS, *WALL_OPTIONS]
             raise StudyError(f"{where}: unknown key in [forces] {key!r}"
-                             f"{_did_you_mean(key, FORCES_OPTIONS)}; "
-                             f"allowed: {', '.join(FORCES_OPTIONS)}")
+                             f"{_did_you_mean(key, known)}; allowed: {', '.join(known)}")
         if value not in FORCES_OPTIONS[key] or type(value) is not type(FORCES_OPTIONS[key][0]):
             allowed = ", ".join(repr(v) for v in FORCES_OPTIONS[key])
             raise StudyError(f"{where}: [forces] {key}={value!r} is not one of {allowed}")
