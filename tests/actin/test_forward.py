@@ -112,3 +112,20 @@ def test_growth_outputs_have_the_spec_columns(grown, tmp_path):
     assert paths["growth_fig5.png"].stat().st_size > 10_000
     profile = read_growth_profile(paths["growth_profile.csv"])
     assert np.allclose(profile(R_GRID), g(R_GRID), atol=1e-9)
+
+
+def test_run_growth_from_a_profile_file(tmp_path):
+    from endoforce.actin.io import run_growth
+
+    path = tmp_path / "g.csv"
+    r = np.linspace(0.0, 100.0, 51)
+    with open(path, "w") as fh:
+        fh.write("r_nm,g\n" + "".join(f"{a},{b}\n" for a, b in zip(r, tanh_profile()(r),
+                                                                   strict=True)))
+    res, paths = run_growth(Params(), path, tmp_path / "out", r_nm=R_GRID, options=COARSE,
+                            stop=StopCriterion(t=1.0), figure=False)
+    assert res.t == pytest.approx(1.0) and paths["growth_profile.csv"].exists()
+
+
+def test_integration_points_avoid_the_axis(model):
+    assert model._R_ip.min() > 0.0  # u_r / R is never evaluated at R = 0

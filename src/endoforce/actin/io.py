@@ -66,3 +66,21 @@ def write_growth_outputs(result: GrowthResult, g: Callable[[np.ndarray], np.ndar
         plt.close(fig)
         paths["growth_fig5.png"] = png
     return paths
+
+
+def run_growth(params, profile: str | Path, out_dir: str | Path, r_nm: np.ndarray | None = None,
+               f_target_mpa: np.ndarray | None = None, options=None, stop=None,
+               figure: bool = True) -> tuple[GrowthResult, dict[str, Path]]:
+    """One forward simulation for ``endoforce growth --profile tanh|FILE`` (SPEC section 10).
+
+    ``profile`` is ``"tanh"`` (the paper's start, SPEC section 8) or a CSV path with columns
+    r_nm, g. Grows q = t g until ``stop`` (default: peak pull = P0), on r_nm (default 1001
+    points on 0..R_A), and writes growth_profile.csv and growth_fig5.png into ``out_dir``.
+    """
+    from endoforce.actin.forward import GrowthModel, GrowthOptions, StopCriterion, tanh_profile
+
+    g = tanh_profile() if str(profile) == "tanh" else read_growth_profile(profile)
+    model = GrowthModel(params, options or GrowthOptions())
+    grid = np.linspace(0.0, params.R_A, 1001) if r_nm is None else np.asarray(r_nm, float)
+    result = model.solve(g, stop or StopCriterion.default(params), grid)
+    return result, write_growth_outputs(result, g, f_target_mpa, out_dir, figure=figure)
