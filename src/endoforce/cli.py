@@ -208,6 +208,80 @@ def forces(
     console.print(f"[green]wrote[/] {out}/summary.json, forces.csv, *.png")
 
 
+def _growth_stage(params: Params, out: Path, profile: str, stop_kwargs: dict[str, float],
+                  linear: bool, h_face_nm: float | None, order: int | None,
+                  target: bool) -> dict[str, Any]:
+    """One forward growth simulation + its files; returns the summary entries."""
+    from endoforce.actin.forward import GrowthOptions, StopCriterion
+    from endoforce.actin.io import run_growth
+    from endoforce.inverse import fit_error
+
+    if profile != "tanh" and not Path(profile).exists():
+        raise UserError(f"--profile {profile}: no such file (give 'tanh' or a CSV r_nm,g)")
+    t0 = time.perf_counter()
+    f_target = r_nm = None
+    if target:
+        balance, _ = _forces_stage(params, out, "continuum", None, None, None, "full",
+                                   "gaussian", 46.0, figures=False)
+        f_target, r_nm = balance.f_A_mpa, balance.r_nm
+    overrides = {k: v for k, v in (("h_face_nm", h_face_nm), ("order", order)) if v is not None}
+    options = GrowthOptions(linear=linear, **overrides)
+    stop = StopCriterion(**stop_kwargs) if stop_kwargs else StopCriterion.default(params)
+    console.log(f"growth: profile {profile}, {'linear' if linear else 'Fung'} model, "
+                f"stop at {stop}")
+    result, paths = run_growth(params, profile, out, r_nm=r_nm, f_target_mpa=f_target,
+                               options=options, stop=stop)
+    extra = {"growth_profile": str(profile), "t": result.t, "steps": result.steps,
+             "newton_iterations": result.newton_iterations, "max_strain": result.max_strain,
+             "min_Je": result.min_Je, "peak_pull_sim_mpa": result.peak_pull_mpa,
+             "net_force_residual_sim": result.net_force_rel, "ndof_growth": result.ndof,
+             "mu_A_mpa": params.mu_A, "linear": linear,
+             "wall_time_s": time.perf_counter() - t0}
+    if f_target is not None:
+        extra["E_A"] = fit_error(r_nm, result.f_sim_mpa, f_target, linear)
+    console.log(f"t = {result.t:.3f} in {result.steps} steps, {result.newton_iterations} Newton "
+                f"iterations; peak pull {result.peak_pull_mpa:.3f} MPa, min J_e "
+                f"{result.min_Je:.3f}, max strain {result.max_strain:.3f}")
+    return extra
+
+
+@app.command()
+def growth(
+    profile: Annotated[str, typer.Option(
+        help="Growth profile g(R): 'tanh' (the paper's start, r0 = 52.5 nm, eta = 0.16/nm) or "
+             "a CSV with columns r_nm, g.")] = "tanh",
+    out: OutOpt = Path("endoforce-out"),
+    t: Annotated[float | None, typer.Option("--t", help="Stop at this load factor t.")] = None,
+    peak_pull_mpa: Annotated[float | None, typer.Option(
+        help="Stop when the peak pulling traction reaches this, MPa (default: P0).")] = None,
+    peak_strain: Annotated[float | None, typer.Option(
+        help="Stop at this peak elastic strain (the paper's linear runs: 0.1).")] = None,
+    linear: Annotated[bool, typer.Option(
+        "--linear/--nonlinear", help="Linear-elastic small-strain mode, or Fung.")] = False,
+    h_face_nm: Annotated[float | None, typer.Option(
+        help="Mesh size on the membrane face, nm.")] = None,
+    order: Annotated[int | None, typer.Option(help="Element order.")] = None,
+    target: Annotated[bool, typer.Option(
+        "--target/--no-target", help="Also compute the required force (continuum wall) for "
+                                     "the f_target_mpa column and E_A.")] = True,
+    set_: SetOpt = None,
+    params_file: ParamsFileOpt = None,
+) -> None:
+    """One forward simulation of the growing actin network (SPEC 7).
+
+    Writes growth_profile.csv (r_nm, g, f_target_mpa, f_sim_mpa), the Fig. 5-like figure of
+    G_zz and sigma_zz on the deformed network, and summary.json into --out.
+    """
+    params = _run_guarded(load_params, set_, params_file)
+    stop_kwargs = {k: v for k, v in (("t", t), ("peak_pull_mpa", peak_pull_mpa),
+                                     ("peak_strain", peak_strain)) if v is not None}
+    extra = _run_guarded(_growth_stage, params, out, profile, stop_kwargs, linear, h_face_nm,
+                         order, target)
+    out.mkdir(parents=True, exist_ok=True)
+    _merge_summary(out, {**extra, "params": params.to_dict()})
+    console.print(f"[green]wrote[/] {out}/growth_profile.csv, growth_fig5.png, summary.json")
+
+
 def _inversion_stage(balance, params: Params, out: Path, method: str, linear: bool,
                      h_face_nm: float | None = None):
     """Growth profile from the required force + its files; returns (InversionResult, dict)."""
