@@ -62,3 +62,36 @@ class SmoothingForward:
     def jacobian(self, state: ForwardEval) -> np.ndarray:
         u = self.L @ state.q_on_r
         return (1 + 2 * self.beta * u / self.E)[:, None] * (self.L @ self.Phi)
+
+
+class EdgeForward(SmoothingForward):
+    """SmoothingForward whose network edge sits at x_e = x0 + k c_last (f_sim = 0 beyond it).
+
+    Models the uncovered strip of SPEC section 8 that the plain Jacobian of f_sim cannot see:
+    the last coefficient moves only the edge (its basis function is dropped from the force).
+    """
+
+    def __init__(self, *args, x0_nm: float = 95.0, k_nm: float = 2.0, **kw) -> None:
+        super().__init__(*args, **kw)
+        self.x0, self.k = x0_nm, k_nm
+        self.Phi[:, -1] = 0.0
+
+    def _eval(self, q, t, coeffs):
+        ev = super()._eval(q, t, coeffs)
+        c_last = 0.0 if coeffs is None else float(coeffs[-1])
+        x_e = self.x0 + self.k * c_last
+        f = np.where(self.r_nm > x_e, 0.0, ev.f_sim_mpa)
+        face_R = np.linspace(0.0, self.r_nm[-1], 201)
+        return ForwardEval(r_nm=ev.r_nm, f_sim_mpa=f, f_sim_ref_mpa=ev.f_sim_ref_mpa, t=t,
+                           q_on_r=q, face_R_nm=face_R, face_x_nm=face_R * x_e / face_R[-1],
+                           coeffs=coeffs)
+
+    def jacobian(self, state):
+        J = super().jacobian(state)
+        J[self.r_nm > state.face_x_nm[-1]] = 0.0
+        return J
+
+    def jacobian_and_edge(self, state):
+        dxe = np.zeros(self.basis.n)
+        dxe[-1] = self.k
+        return self.jacobian(state), dxe

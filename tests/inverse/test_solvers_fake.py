@@ -89,3 +89,22 @@ def test_outputs_have_the_spec_columns(tmp_path):
     assert all(p.exists() for p in paths)
     assert {"E_A", "hole_radius_nm", "hole_radius_spatial_nm", "mu_A_mpa", "iterations",
             "wall_time_s"} <= set(res.summary())
+
+
+def test_gauss_newton_pushes_the_network_edge_over_the_uncovered_strip():
+    from .fakes import EdgeForward
+
+    model = EdgeForward(R, BASIS)
+    c_true = 3.0 * BASIS.project_nonnegative(R, tanh_profile(R, 48.0, 0.12))
+    c_true[-1] = 3.0  # edge at 101 nm: the whole membrane covered
+    f_target = model.solve_coeffs(c_true).f_sim_mpa
+    c0 = c_true.copy()
+    c0[-1] = 0.5  # edge at 96 nm: a 4 nm strip uncovered
+    from endoforce.inverse.gauss_newton import gauss_newton_fit
+
+    start = model.solve_coeffs(c0)
+    assert fit_error(R, start.f_sim_mpa, f_target, False) > 0.05
+    run = gauss_newton_fit(model, f_target, c0, normalised=False,
+                           options=GaussNewtonOptions(smoothness=0.0))
+    assert run.state.face_x_nm[-1] >= 100.0
+    assert fit_error(R, run.state.f_sim_mpa, f_target, False) < 0.01

@@ -86,6 +86,22 @@ class FEForwardModel:
             raise ForwardFailure(str(exc)) from exc
         return self._wrap(res, q_fn(self.r_nm), c)
 
+    def jacobian_and_edge(self, state: ForwardEval) -> tuple[np.ndarray, np.ndarray | None]:
+        """(d f_sim / d c, d x_edge / d c or None): the sliding of the network edge R = R_A,
+        where the model's sensitivity can return the face sliding (``with_face=True``)."""
+        import inspect
+
+        from endoforce.actin.forward import GrowthConvergenceError
+
+        if "with_face" not in inspect.signature(self.model.sensitivity).parameters:
+            return self.jacobian(state), None
+        self.jacobians += 1
+        try:
+            df, dx_face = self.model.sensitivity(state.state, self._basis_fns, with_face=True)
+        except GrowthConvergenceError as exc:
+            raise ForwardFailure(str(exc)) from exc
+        return df, np.asarray(dx_face)[-1]
+
     def jacobian(self, state: ForwardEval) -> np.ndarray:
         from endoforce.actin.forward import GrowthConvergenceError
 

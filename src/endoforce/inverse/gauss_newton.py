@@ -113,8 +113,41 @@ def _lm(model: ForwardModel, f_target_mpa: np.ndarray, c0: np.ndarray, *, normal
     start = time.perf_counter()
     solves = jacobians = 0
 
+    jac_edge = getattr(model, "jacobian_and_edge", None)
+    use_edge = [False]  # switched on once the model returns d x_edge / d c
+    r_end = float(r[-1])
+
+    def strip_energy(x_e: float) -> float:
+        """integral_{x_e}^{r_end} 2 pi x f_A^2 dx / S^2: the uncovered strip, continuous in x_e."""
+        if x_e >= r_end:
+            return 0.0
+        xs = np.linspace(x_e, r_end, 33)
+        return float(np.trapezoid(2 * np.pi * xs * np.interp(xs, r, f_t) ** 2, xs)) / S**2
+
     def residual(ev: ForwardEval) -> np.ndarray:
-        return sw * (ev.f_sim_mpa - f_t) / S
+        res = sw * (ev.f_sim_mpa - f_t) / S
+        if not use_edge[0]:
+            return np.r_[res, 0.0]
+        x_e = float(ev.face_x_nm[-1])
+        res[r > x_e] = 0.0
+        return np.r_[res, np.sqrt(strip_energy(x_e))]
+
+    def jacobian(ev: ForwardEval) -> np.ndarray:
+        if jac_edge is None:
+            J, dxe = model.jacobian(ev), None
+        else:
+            J, dxe = jac_edge(ev)
+        J = sw[:, None] * J / S
+        row = np.zeros(n)
+        if dxe is not None:
+            use_edge[0] = True
+            x_e = float(ev.face_x_nm[-1])
+            J[r > x_e] = 0.0
+            Es = strip_energy(x_e)
+            if Es > 1e-14:
+                dEs = -2 * np.pi * x_e * float(np.interp(x_e, r, f_t)) ** 2 / S**2
+                row = 0.5 * dEs / np.sqrt(Es) * np.asarray(dxe, dtype=float)
+        return np.vstack([J, row])
 
     def cost(ev: ForwardEval, cc: np.ndarray) -> float:
         return 0.5 * float(np.sum(residual(ev) ** 2) + np.sum((D2 @ cc) ** 2))
@@ -134,6 +167,7 @@ def _lm(model: ForwardModel, f_target_mpa: np.ndarray, c0: np.ndarray, *, normal
     history = [fit_error(r, ev.f_sim_mpa, f_t, normalised)]
     say(f"gauss-newton: start E_A = {history[-1]:.4f}")
     mu = options.initial_damping
+    radius: float | None = None
     jac = None
     iterations = 0
     converged = False
@@ -141,16 +175,21 @@ def _lm(model: ForwardModel, f_target_mpa: np.ndarray, c0: np.ndarray, *, normal
     while iterations < max_iterations:
         if jac is None:
             jacobians += 1
-            jac = (sw[:, None] * model.jacobian(ev)) / S
+            was_edge = use_edge[0]
+            jac = jacobian(ev)
+            if use_edge[0] and not was_edge:  # the cost now treats the strip exactly
+                J_now = cost(ev, c)
             scale = np.sqrt(np.maximum(np.sum(jac * jac, axis=0), 1e-12 * np.max(jac * jac)))
         iterations += 1
         A = np.vstack([jac, D2, np.sqrt(mu) * np.diag(scale)])
         b = -np.concatenate([residual(ev), D2 @ c, np.zeros(n)])
         step = lsq_linear(A, b, bounds=(-c, np.inf), method="bvls").x
         dq = float(np.max(np.abs(Phi @ step)))
-        q_max = max(float(np.max(Phi @ c)), 1e-12)
-        if dq > options.max_step * q_max:
-            step *= options.max_step * q_max / dq
+        if radius is None:
+            radius = options.max_step * max(float(np.max(Phi @ c)), 1e-12)
+        if dq > radius:  # trust region on max |dq|; scaling keeps c + step >= 0
+            step *= radius / dq
+            dq = radius
         predicted = J_now - 0.5 * float(np.sum((A[: len(b) - n] @ step - b[: len(b) - n]) ** 2))
         c_new = np.maximum(c + step, 0.0)
         ev_new = None
@@ -164,6 +203,7 @@ def _lm(model: ForwardModel, f_target_mpa: np.ndarray, c0: np.ndarray, *, normal
                     f"({'warm' if warm is not None else 'cold'} start: {exc})")
         if ev_new is None:
             mu *= 10.0
+            radius = 0.25 * dq
             continue
         J_new = cost(ev_new, c_new)
         gain = (J_now - J_new) / max(predicted, 1e-300)
@@ -173,6 +213,9 @@ def _lm(model: ForwardModel, f_target_mpa: np.ndarray, c0: np.ndarray, *, normal
             jac = None
             history.append(fit_error(r, ev.f_sim_mpa, f_t, normalised))
             mu *= max(1.0 / 3.0, 1.0 - (2.0 * gain - 1.0) ** 3) if gain > 0 else 2.0
+            if gain > 0.75:
+                q_max = max(float(np.max(Phi @ c)), 1e-12)
+                radius = min(max(radius, 2.0 * dq), options.max_step * q_max)
             say(f"gauss-newton: iteration {iterations} E_A = {history[-1]:.4f} "
                 f"(cost {J_now:.3e}, damping {mu:.1e})")
             if J_now - 0.5 * float(np.sum((D2 @ c) ** 2)) < options.atol:
@@ -186,6 +229,7 @@ def _lm(model: ForwardModel, f_target_mpa: np.ndarray, c0: np.ndarray, *, normal
                 break
         else:
             mu *= 4.0
+            radius = 0.25 * dq
             say(f"gauss-newton: iteration {iterations} rejected (cost {J_new:.3e} >= "
                 f"{J_now:.3e}); damping {mu:.1e}")
             if mu > 1e8:
