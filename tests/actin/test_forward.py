@@ -42,9 +42,12 @@ def test_stop_criterion_needs_a_target():
         StopCriterion(t=-1.0)
 
 
-def test_stop_at_peak_pull_and_at_peak_strain(model):
+def test_stop_at_peak_pull(model):
     res = model.solve(tanh_profile(), StopCriterion(peak_pull_mpa=0.2), R_GRID)
     assert res.peak_pull_mpa == pytest.approx(0.2, rel=1.01e-3)
+
+
+def test_stop_at_peak_strain(model):
     res = model.solve(tanh_profile(), StopCriterion(peak_strain=0.1), R_GRID)
     assert res.max_strain == pytest.approx(0.1, rel=1.01e-3)
     assert res.t > 0 and res.steps >= 1

@@ -53,6 +53,7 @@ Numerics
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 from collections.abc import Callable
@@ -121,11 +122,14 @@ class GrowthOptions:
     predictor: str = "tangent"  # "tangent" (du/dt from the factorised tangent) or "secant"
     compile: str = "compile"  # "none" | "compile" | "realcompile" (needs a C++ compiler)
     dirichlet_z: str = "membrane"
+    threads: int | None = None  # None: NGSolve TaskManager (all cores); 1: serial
     mesh_geometry: str = "hemisphere"  # or "block:WIDTH,HEIGHT,H" (verification only)
 
     def __post_init__(self) -> None:
         if self.order < 1:
             raise ValueError(f"order={self.order} must be >= 1")
+        if self.threads not in (None, 1):
+            raise ValueError(f"threads={self.threads!r}: use None (TaskManager) or 1 (serial)")
         if self.compile not in ("none", "compile", "realcompile"):
             raise ValueError(f"compile={self.compile!r}: use none, compile or realcompile")
 
@@ -327,6 +331,7 @@ class GrowthModel:
         self._face_R = np.linspace(0.0, self.face_length_nm * (1 - 1e-10), n_samples)
         self._face_pts = mesh(self._face_R, np.zeros_like(self._face_R))
         self._traction = ngs.GridFunction(self.V)
+        self._face_cf = ngs.CF((self.u[0], ngs.Grad(self.u)[0, 0], self._traction[1])).Compile()
         self._residual_scale = (params.mu_A * 2 * math.pi * self.face_length_nm * o.h_face_nm)
 
     # ------------------------------------------------------------------ set-up helpers
@@ -393,7 +398,7 @@ class GrowthModel:
             raise ValueError(f"frame={frame!r}: use 'spatial' or 'reference'")
         self._check_own(result)
         self._load_state(result.state)
-        with ngs.TaskManager():
+        with self._threads():
             self._assemble_residual()
             if not self._factorise():
                 raise GrowthConvergenceError("singular tangent at the given state", result)
@@ -450,6 +455,9 @@ class GrowthModel:
         return out
 
     # ------------------------------------------------------------------ internals
+    def _threads(self):
+        return ngs.TaskManager() if self.options.threads is None else contextlib.nullcontext()
+
     def _check_own(self, result: GrowthResult) -> None:
         if result.model is not self or result.state is None:
             raise ValueError("this GrowthResult was not produced by this GrowthModel")
@@ -532,9 +540,10 @@ class GrowthModel:
                 return it + 1
         return None
 
-    def _tangent_rate(self, dq: np.ndarray) -> np.ndarray | None:
-        """du/dtau = -K^-1 dr/dq dq at the current state (factorises there), or None."""
-        if not self._factorise():
+    def _tangent_rate(self, dq: np.ndarray, refactor: bool = True) -> np.ndarray | None:
+        """du/dtau = -K^-1 dr/dq dq, or None. ``refactor=False`` reuses the last factorisation
+        (Newton's, one iterate before convergence: accurate enough for a predictor)."""
+        if (refactor or self._inv is None) and not self._factorise():
             return None
         self._dq.vec.FV().NumPy()[:] = dq
         self._dres.Assemble()
@@ -556,10 +565,9 @@ class GrowthModel:
         tr = self._traction
         tr.vec[:] = 0.0
         tr.vec.FV().NumPy()[self._face_dofs] = coef
-        f_ref = tr(self._face_pts)[:, 1]
-        u_face = gf_u(self._face_pts)[:, 0]
-        dur = ngs.Grad(gf_u)(self._face_pts)[:, 0]
-        return coef, f_ref, u_face, dur
+        cf = self._face_cf if gf_u is self.u else ngs.CF((gf_u[0], ngs.Grad(gf_u)[0, 0], tr[1]))
+        vals = np.asarray(cf(self._face_pts))  # one vectorised evaluation of all three
+        return coef, vals[:, 2], vals[:, 0], vals[:, 1]
 
     def _stretches(self, ur: np.ndarray, dur: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         R = self._face_R
@@ -665,7 +673,7 @@ class GrowthModel:
         def measure(res: GrowthResult, kind: str) -> float:
             return res.peak_pull_mpa if kind == "peak" else res.max_strain
 
-        with ngs.TaskManager():
+        with self._threads():
             if targets:
                 last = self._result(r_grid, 0.0, 0, 0, 0, [], 0.0)
             while True:
@@ -708,7 +716,7 @@ class GrowthModel:
                             f"stop target not reached by t_max={o.t_max}", res)
                     return res
                 u_cur, tau, last = uvec.copy(), tau_new, res
-                rate = self._tangent_rate(dq) if o.predictor == "tangent" else (
+                rate = self._tangent_rate(dq, refactor=False) if o.predictor == "tangent" else (
                     (u_cur - u_prev) / (tau - tau_prev) if u_prev is not None else None)
                 u_prev, tau_prev = u_cur, tau
                 if n <= o.easy_iterations:
