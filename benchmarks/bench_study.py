@@ -11,8 +11,8 @@ in a worker, and with the default BLAS threads), of the synchronous runner
 speed-up; the Dask per-point overhead (1-worker time minus loop time, per point); the cluster
 start-up and first-point (imports, first mesh) costs, which a real study pays once per worker.
 Run: .venv/bin/python benchmarks/bench_study.py
-[--wall spring] [--points 16] [--repeat 2] [--h-contact 0.5]; each number is the best of
-the repeats.
+[--wall spring] [--points 16] [--repeat 2] [--h-contact 0.5] [--overhead-points 100]; each
+number is the best of the repeats. --points 0 runs only the overhead measurement.
 """
 
 from __future__ import annotations
@@ -93,6 +93,42 @@ def timed_dask(spec: dict, n_workers: int, out: Path,
     return elapsed, startup, warm, values
 
 
+def noop_point(point) -> dict:
+    """A point with no work: what remains of a study's time is the machinery's overhead."""
+    return {"outputs": {"F_A_pN": point.params.P0, "R_W_nm": 0.0}}
+
+
+def overhead(n_points: int) -> dict[str, float]:
+    """Per-point cost, s, of the runner with no-op points: plain loop, synchronous runner
+    (records written atomically, fsync), and Dask with 1 and 2 warm workers; robust to other
+    jobs on the machine, as there is no point work to compete for."""
+    from distributed import Client, LocalCluster
+
+    spec = {"study": {"name": "overhead", "wall": "spring"},
+            "vary": {"P0": {"start": 0.1, "stop": 1.0, "num": n_points}}}
+    points = load_study(spec).points()
+    t0 = time.perf_counter()
+    for p in points:
+        noop_point(p)
+    out = {"loop": (time.perf_counter() - t0) / n_points}
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        run_study(spec, Path(tmp) / "sync", scheduler="synchronous", progress=False,
+                  point_fn=noop_point, assemble=False)
+        out["synchronous"] = (time.perf_counter() - t0) / n_points
+        for n in (1, 2):
+            with LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                              dashboard_address=None, env=dict(SINGLE_THREAD_ENV)) as cluster, \
+                    Client(cluster) as client:
+                client.wait_for_workers(n)
+                client.run(warm_up, "spring", None)
+                t0 = time.perf_counter()
+                run_study(spec, Path(tmp) / f"w{n}", scheduler=client, progress=False,
+                          point_fn=noop_point, assemble=False)
+                out[f"dask{n}"] = (time.perf_counter() - t0) / n_points
+    return out
+
+
 def machine() -> str:
     try:
         lscpu = subprocess.run(["lscpu"], capture_output=True, text=True).stdout
@@ -109,6 +145,8 @@ def main() -> None:
     ap.add_argument("--wall", default="continuum", choices=("continuum", "spring"))
     ap.add_argument("--points", type=int, default=16)
     ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--overhead-points", type=int, default=100,
+                    help="no-op points for the machinery-overhead measurement (0: skip)")
     ap.add_argument("--h-contact", type=float, default=None,
                     help="contact-face element size, nm (default: the wall's default, 1 nm); "
                          "0.5 makes each point ~4x more work")
@@ -116,6 +154,14 @@ def main() -> None:
     spec = study(args.points, args.wall, args.h_contact)
     wall = (args.wall, args.h_contact)
     print(f"machine: {machine()}")
+    if args.overhead_points:
+        o = overhead(args.overhead_points)
+        print(f"overhead, {args.overhead_points} no-op points: loop {o['loop'] * 1e3:.3f} ms, "
+              f"synchronous runner {o['synchronous'] * 1e3:.1f} ms, Dask 1 worker "
+              f"{o['dask1'] * 1e3:.1f} ms, 2 workers {o['dask2'] * 1e3:.1f} ms per point",
+              flush=True)
+    if args.points == 0:
+        return
     t0 = time.perf_counter()
     warm_up(*wall)
     first_point = time.perf_counter() - t0

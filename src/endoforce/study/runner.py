@@ -9,6 +9,7 @@ same study skips them.
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import socket
 import time
@@ -230,10 +231,13 @@ def _run_distributed(todo: list[StudyPoint], point_fn: PointFunction,
     queue = deque(todo)
     running: dict[Any, StudyPoint] = {}
     with _client(scheduler, n_workers, spec) as client:
+        threads = {"n": 0, "checked": -math.inf}
 
         def top_up() -> None:
-            limit = max(1, sum(client.nthreads().values()))
-            while queue and len(running) < limit:
+            now = time.monotonic()
+            if now - threads["checked"] > POLL_S or threads["n"] == 0:
+                threads["n"], threads["checked"] = sum(client.nthreads().values()), now
+            while queue and len(running) < max(1, threads["n"]):
                 p = queue.popleft()
                 fut = client.submit(execute_point, point_fn, p,
                                     key=f"endoforce-point-{p.key}", pure=False)
@@ -246,17 +250,20 @@ def _run_distributed(todo: list[StudyPoint], point_fn: PointFunction,
                     done, _ = wait(list(running), timeout=POLL_S, return_when="FIRST_COMPLETED")
                 except TimeoutError:
                     done = set()
-                for fut in [f for f in running if f in done]:
-                    p = running.pop(fut)
-                    try:
-                        record = fut.result()
-                    except Exception as exc:  # a killed worker, a lost connection, ...
+                finished = [(f, running.pop(f)) for f in list(running) if f in done]
+                top_up()  # hand out the next points before writing these records
+                ok = [f for f, _ in finished if f.status == "finished"]
+                results = dict(zip(ok, client.gather(ok), strict=True)) if ok else {}
+                for fut, p in finished:
+                    if fut in results:
+                        record = results[fut]
+                    else:  # a killed worker, a lost connection, ...
+                        exc = fut.exception()
                         record = to_jsonable(_record_head(p))
                         record.update(status="error", error=f"{type(exc).__name__}: {exc}",
-                                      traceback=traceback.format_exc())
+                                      traceback="".join(traceback.format_exception(exc)))
                     fut.release()
                     advance(record)
-                top_up()
         finally:
             if running:
                 client.cancel(list(running))
