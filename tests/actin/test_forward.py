@@ -132,3 +132,17 @@ def test_run_growth_from_a_profile_file(tmp_path):
 
 def test_integration_points_avoid_the_axis(model):
     assert model._R_ip.min() > 0.0  # u_r / R is never evaluated at R = 0
+
+
+def test_a_singular_tangent_is_a_failed_step_that_is_cut_and_retried(monkeypatch):
+    model = GrowthModel(Params(), COARSE)
+    original = GrowthModel._factorise
+    calls = {"n": 0}
+
+    def flaky(self):
+        calls["n"] += 1
+        return False if calls["n"] in (2, 3) else original(self)  # as if NgException
+
+    monkeypatch.setattr(GrowthModel, "_factorise", flaky)
+    res = model.solve(tanh_profile(), StopCriterion(t=1.0), R_GRID)
+    assert res.converged and res.failed_steps >= 1 and res.t == pytest.approx(1.0)

@@ -646,7 +646,9 @@ class GrowthModel:
         """Adaptive continuation q(tau) = q0 + tau dq from u0 until ``stop`` (tau plays t)."""
         o = self.options
         t_start = time.perf_counter()
-        scale = float(np.max(np.abs(dq))) or 1.0
+        scale = float(np.max(np.abs(dq)))
+        if scale == 0.0:  # nothing to grow: one step to the end
+            scale = o.dt_initial / max(stop.t or 1.0, 1e-12)
         uvec = self.u.vec.FV().NumPy()
         qvec = self._q.vec.FV().NumPy()
         uvec[:] = 0.0 if u0 is None else u0
@@ -696,10 +698,15 @@ class GrowthModel:
                         raise GrowthConvergenceError(
                             f"load step fell below dt_min={o.dt_min} at t={tau:.4g}", last)
                     continue
+                try:
+                    res = self._result(r_grid, tau_new, steps + 1, iters + n, failed, hist,
+                                       time.perf_counter() - t_start)
+                except GrowthConvergenceError:  # the face folded: treat as a failed step
+                    failed += 1
+                    dtau *= o.cut_factor
+                    continue
                 iters += n
                 steps += 1
-                res = self._result(r_grid, tau_new, steps, iters, failed, hist,
-                                   time.perf_counter() - t_start)
                 hit = [(k, v) for k, v in targets if measure(res, k) >= v * (1 - o.stop_rtol)]
                 if hit:
                     kind, target = hit[0]
