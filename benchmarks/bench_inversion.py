@@ -48,7 +48,7 @@ def main() -> None:
         res = invert(fb.r_nm, fb.f_A_mpa, p, method, linear=linear,
                      options=InversionOptions(h_face_nm=args.h_face), progress=print)
         write_inversion_outputs(res, Path(args.out) / f"{label}-{method}")
-        row = dict(case=label, method=method, **res.summary())
+        row = dict(case=label, **res.summary())
         rows.append(row)
         print(f"== {label:6s} {method:13s} E_A = {res.E_A:.4f} (ref {res.E_A_reference:.4f}) "
               f"history {[round(e, 4) for e in res.history]} iterations {res.iterations} "

@@ -64,7 +64,7 @@ class InversionOptions:
     n_corrections: int | None = None
     step: float = 1.0
     sign: int | None = None
-    n_basis: int = 16
+    n_basis: int = 24
     gauss_newton: GaussNewtonOptions = GaussNewtonOptions()
     check_reachability: bool = True
     h_face_nm: float | None = None
@@ -239,6 +239,9 @@ def invert(r_nm: np.ndarray, f_target_mpa: np.ndarray, params: Params,
     g = normalise(q)
     R_half = hole_radius(r_nm, g)
     width, width_rel = width_20_80(r_nm, g)
+    x_of_g = ev.x_of_R(r_nm)
+    info["width_20_80_spatial_nm"] = width_20_80(x_of_g, g)[0] if np.all(
+        np.diff(x_of_g) > 0) else float("nan")
     result = InversionResult(
         r_nm=r_nm, g=g, q=q, f_target_mpa=f_target, f_sim_mpa=ev.f_sim_mpa,
         f_sim_ref_mpa=ev.f_sim_ref_mpa,
