@@ -99,6 +99,12 @@ def test_unreachable_target_raises(model):
         GrowthModel(Params(), opts).solve(tanh_profile(), StopCriterion(peak_pull_mpa=0.5))
 
 
+def test_spatial_position_maps_reference_radius_onto_the_membrane(grown):
+    assert grown.spatial_position(0.0) == pytest.approx(0.0, abs=1e-12)
+    x = grown.spatial_position(np.array([30.0, 52.5, 100.0]))
+    assert np.all(np.diff(x) > 0) and x[1] < 52.5  # the hole edge slid inward
+
+
 def test_edge_beyond_the_network_is_zero(grown):
     beyond = grown.r_nm > grown.face_x_nm[-1]
     assert np.all(grown.f_sim_mpa[beyond] == 0.0)

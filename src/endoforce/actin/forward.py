@@ -123,6 +123,7 @@ class GrowthOptions:
     compile: str = "compile"  # "none" | "compile" | "realcompile" (needs a C++ compiler)
     dirichlet_z: str = "membrane"
     threads: int | None = None  # None: NGSolve TaskManager (all cores); 1: serial
+    quadrature: int | None = None  # IntegrationRuleSpace order k (exact to degree 2k); None: order
     mesh_geometry: str = "hemisphere"  # or "block:WIDTH,HEIGHT,H" (verification only)
 
     def __post_init__(self) -> None:
@@ -217,6 +218,11 @@ class GrowthResult:
         """The reference NGSolve mesh (deform with :meth:`displacement`)."""
         return self.model.mesh
 
+    def spatial_position(self, R_nm: np.ndarray | float) -> np.ndarray:
+        """x = R + u_r(R, 0): where the material point R of the face sits on the membrane, nm
+        (e.g. summary.json's hole_radius_spatial_nm from the reference hole radius)."""
+        return np.interp(R_nm, self.face_R_nm, self.face_x_nm)
+
     def displacement(self) -> ngs.GridFunction:
         """The displacement field (u_r, u_z) of this state as an NGSolve GridFunction, nm."""
         return self.model.displacement_function(self)
@@ -262,7 +268,7 @@ class GrowthModel:
         self._face_dofs = np.nonzero(~np.array(face_space.FreeDofs(), dtype=bool))[0]
 
         # IntegrationRuleSpace(order=k) integrates to order 2k: exact for the P_k mass terms
-        irs = IntegrationRuleSpace(mesh, order=o.order)
+        irs = IntegrationRuleSpace(mesh, order=o.quadrature or o.order)
         self._irs = irs
         self._dx = ngs.dx(intrules=irs.GetIntegrationRules())
         coord = ngs.GridFunction(irs)
