@@ -27,6 +27,20 @@ HEADLINE = (
 )
 
 
+#: Captions of the figures a run writes, keyed by file stem, with the paper figure they mirror.
+CAPTIONS = {
+    "profile": "Fig. 2c analogue: mean membrane profile, Gaussian fit and odd psi(s) polynomial.",
+    "coat_force": "Fig. 3 analogue: coat force density f_CGP of each coat variant.",
+    "forces": "Fig. 6 analogue: required actin force f_A and its parts; dotted: spring bed.",
+    "linear_growth_profile": "Fig. 7 analogue: linear-strain growth profile (normalised fit).",
+    "linear_growth_force_fit": "Fig. 7 analogue: linear-strain simulated vs required force "
+                               "(normalised).",
+    "growth_profile": "Fig. 8 analogue: full-magnitude growth profile g(R), nonlinear model.",
+    "growth_force_fit": "Fig. 9 analogue: simulated vs required force at full magnitude.",
+    "growth_fig5": "Fig. 5 analogue: growth G_zz and Cauchy sigma_zz on the deformed network.",
+}
+
+
 def _fmt(value: Any) -> str:
     if isinstance(value, float):
         return f"{value:.4g}"
@@ -35,8 +49,9 @@ def _fmt(value: Any) -> str:
 
 def _img(path: Path) -> str:
     data = base64.b64encode(path.read_bytes()).decode("ascii")
+    caption = CAPTIONS.get(path.stem, path.stem)
     return (f'<figure><img src="data:image/png;base64,{data}" alt="{html.escape(path.stem)}">'
-            f"<figcaption>{html.escape(path.stem)}</figcaption></figure>")
+            f"<figcaption>{html.escape(caption)}</figcaption></figure>")
 
 
 def write_report(summary: dict[str, Any], figures: Sequence[Path], path: str | Path,
