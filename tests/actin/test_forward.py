@@ -67,6 +67,8 @@ def test_sensitivity_matches_finite_differences_in_the_spatial_frame(model, grow
     basis = [lambda R, c=c: np.exp(-((R - c) / 12.0) ** 2) for c in (25.0, 55.0, 80.0)]
     S = model.sensitivity(grown, basis)
     S_ref = model.sensitivity(grown, basis, frame="reference")
+    S_again, dx_face = model.sensitivity(grown, basis, with_face=True)
+    assert np.array_equal(S_again, S) and dx_face.shape == (len(grown.face_R_nm), 3)
     assert S.shape == (len(R_GRID), 3)
     eps = 1e-4
     for j, b in enumerate(basis):
@@ -74,6 +76,8 @@ def test_sensitivity_matches_finite_differences_in_the_spatial_frame(model, grow
         minus = model.solve_fixed(lambda R, b=b: 2.0 * g(R) - eps * b(R), R_GRID, start=grown)
         fd = (plus.f_sim_mpa - minus.f_sim_mpa) / (2 * eps)
         assert np.linalg.norm(S[:, j] - fd) < 1e-5 * np.linalg.norm(fd)
+        fd_x = (plus.face_x_nm - minus.face_x_nm) / (2 * eps)
+        assert np.linalg.norm(dx_face[:, j] - fd_x) < 1e-5 * np.linalg.norm(fd_x)
         fd_ref = (plus.f_sim_ref_mpa - minus.f_sim_ref_mpa) / (2 * eps)
         assert np.linalg.norm(S_ref[:, j] - fd_ref) < 1e-5 * np.linalg.norm(fd_ref)
 

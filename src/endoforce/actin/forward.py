@@ -23,7 +23,8 @@ Contract (the growth inversion, ``endoforce.inverse``, calls this; keep it stabl
 ``GrowthModel.sensitivity(result, basis, frame="spatial") -> ndarray (len(r_nm), len(basis))``
     d f_sim(x_i) / d c_j for q = sum_j c_j basis_j(R) at the converged state of ``result``, in the
     spatial frame at fixed grid points x_i, including the face sliding (x = R + u_r depends on c),
-    exact for the interpolated output; ``frame="reference"`` gives d f_sim_ref / d c_j.
+    exact for the interpolated output; ``frame="reference"`` gives d f_sim_ref / d c_j;
+    ``with_face=True`` returns ``(df, dx_face)`` with d face_x_nm / d c_j as well.
     One back-solve per basis function with the factorised tangent; dr/dc from the closed-form
     dP/dG of the same energy (``material.fung_stress_and_tangent``).
 ``tanh_profile(r0_nm=52.5, eta_per_nm=0.16)``: g = (1/2)(tanh(eta (R - r0)) + 1) (SPEC section 8).
@@ -392,13 +393,16 @@ class GrowthModel:
         return self._march(q0, q_ip - q0, StopCriterion(t=1.0), self._grid(r_nm), u0)
 
     def sensitivity(self, result: GrowthResult, basis: list[Profile],
-                    frame: str = "spatial") -> np.ndarray:
+                    frame: str = "spatial", with_face: bool = False
+                    ) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
         """d f_sim(x_i)/d c_j, q = sum_j c_j basis_j(R), at ``result``'s state (module docstring).
 
         ``frame="spatial"`` (default): d result.f_sim_mpa / dc at fixed x_i = result.r_nm,
         including the sliding of the face, the exact derivative of the interpolated output;
         grid points beyond the network edge (f_sim = 0 there) get 0.
         ``frame="reference"``: d result.f_sim_ref_mpa / dc at fixed reference R_i = result.r_nm.
+        ``with_face=True`` also returns d face_x_nm / dc, shape (len(face_R_nm), len(basis))
+        (the face sliding; its last row moves the network edge x(R_A)); zeros in the linear mode.
         """
         if frame not in ("spatial", "reference"):
             raise ValueError(f"frame={frame!r}: use 'spatial' or 'reference'")
@@ -412,6 +416,7 @@ class GrowthModel:
             dR = self.u.vec.CreateVector()
             dgf = ngs.GridFunction(self.V)
             out = np.zeros((len(result.r_nm), len(basis)))
+            dx_face = np.zeros((len(self._face_R), len(basis)))
             for j, b in enumerate(basis):
                 self._dq.vec.FV().NumPy()[:] = self._eval_profile(b, f"basis[{j}]")
                 self._dres.Assemble()
@@ -420,6 +425,8 @@ class GrowthModel:
                 dR.data = self._tan.mat * dgf.vec
                 dR.data += self._dres.vec
                 react = dR.FV().NumPy()[self._face_dofs]
+                if with_face and not self.options.linear:
+                    dx_face[:, j] = np.asarray(dgf(self._face_pts))[:, 0]
                 if frame == "spatial":
                     out[:, j] = self._spatial_derivative(result, dgf, react)
                 else:
@@ -427,7 +434,7 @@ class GrowthModel:
                     col = np.interp(result.r_nm, self._face_R, df_ref)
                     col[result.r_nm > self.face_length_nm] = 0.0
                     out[:, j] = col
-        return out
+        return (out, dx_face) if with_face else out
 
     def displacement_function(self, result: GrowthResult) -> ngs.GridFunction:
         """A new GridFunction holding the displacement of ``result``."""
