@@ -68,7 +68,9 @@ def test_sensitivity_matches_finite_differences_in_the_spatial_frame(model, grow
     S = model.sensitivity(grown, basis)
     S_ref = model.sensitivity(grown, basis, frame="reference")
     S_again, dx_face = model.sensitivity(grown, basis, with_face=True)
-    assert np.array_equal(S_again, S) and dx_face.shape == (len(grown.face_R_nm), 3)
+    # same numbers up to round-off (threaded assembly sums in a varying order)
+    assert np.allclose(S_again, S, rtol=1e-10, atol=1e-14)
+    assert dx_face.shape == (len(grown.face_R_nm), 3)
     assert S.shape == (len(R_GRID), 3)
     eps = 1e-4
     for j, b in enumerate(basis):
