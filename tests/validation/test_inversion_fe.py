@@ -35,14 +35,17 @@ def test_sensitivity_matches_central_finite_differences(model):
     ev = model.grow(tanh_profile(R), Stop(t=3.0))
     c0 = model.basis.project_nonnegative(R, ev.q_on_r)
     ev0 = model.solve_coeffs(c0, ev)
-    J = model.jacobian(ev0)
+    J, dx_edge = model.jacobian_and_edge(ev0)
     w = 2 * np.pi * R * np.gradient(R)
     eps = 1e-4
-    for j in (3, 6, 9):
+    for j in (3, 6, 9, 11):
         dc = np.zeros_like(c0)
         dc[j] = eps
-        fd = (model.solve_coeffs(c0 + dc, ev0).f_sim_mpa
-              - model.solve_coeffs(c0 - dc, ev0).f_sim_mpa) / (2 * eps)
+        plus, minus = model.solve_coeffs(c0 + dc, ev0), model.solve_coeffs(c0 - dc, ev0)
+        fd = (plus.f_sim_mpa - minus.f_sim_mpa) / (2 * eps)
+        if dx_edge is not None:  # sliding of the network edge x(R_A): measured 1e-9 relative
+            fd_edge = (plus.face_x_nm[-1] - minus.face_x_nm[-1]) / (2 * eps)
+            assert dx_edge[j] == pytest.approx(fd_edge, rel=1e-5, abs=1e-8)
         err = np.sqrt(np.sum(w * (fd - J[:, j]) ** 2) / np.sum(w * fd**2))
         # measured ~1e-5 (FD truncation and Newton tolerance); the spatial-frame shift term
         # done with np.gradient instead of the interpolant's derivative gave ~1e-1
