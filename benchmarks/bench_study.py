@@ -43,6 +43,9 @@ def study(n_points: int, wall: str, h_contact_nm: float | None = None) -> dict:
 def warm_up(wall: str = "continuum", h_contact_nm: float | None = None) -> None:
     """Import everything and solve one point (E_W = 300 MPa, outside the timed set, so the
     timed points still build their own FE models): first-call costs stay out of the timings."""
+    import h5netcdf  # noqa: F401  (the results writer's first-use imports, ~1 s, once)
+    import xarray  # noqa: F401
+
     spec = study(1, wall, h_contact_nm) | {"vary": {"E_W": [300.0]}}
     evaluate_point(load_study(spec).points()[0])
 
