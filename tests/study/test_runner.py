@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import csv
 import json
-import sys
 import types
 from pathlib import Path
 
@@ -127,9 +126,9 @@ def test_invert_stage_calls_the_inversion_with_the_required_force(tmp_path, monk
         return types.SimpleNamespace(E_A=0.1 + params.Z_p / 1000, hole_radius_nm=47.5,
                                      r_nm=r_nm, g=(r_nm > 47.5).astype(float))
 
-    fake = types.ModuleType("endoforce.inverse")
-    fake.invert = fake_invert
-    monkeypatch.setitem(sys.modules, "endoforce.inverse", fake)
+    import endoforce.inverse
+
+    monkeypatch.setattr(endoforce.inverse, "invert", fake_invert)
     spec = {"study": {"name": "zp", "wall": "spring", "run": ["forces", "invert"],
                       "outputs": ["F_A_pN", "E_A", "hole_radius_nm"]},
             "invert": {"method": "paper"}, "vary": {"Z_p": [15.0, 40.0]}}
