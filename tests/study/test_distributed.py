@@ -87,3 +87,20 @@ def test_killed_run_resumes_without_recomputing_finished_points(tmp_path):
     assert all(counts[k] == 1 for k in finished)  # finished before the kill: never recomputed
     assert all(counts[k] >= 1 for k in keys)
     assert res.n_computed == len(P0_VALUES) - len(finished)
+
+
+@pytest.mark.slow
+def test_continuum_wall_points_in_workers_match_the_in_process_solve(tmp_path):
+    """The NGSolve contact model runs in worker processes and gives the in-process numbers."""
+    from endoforce.balance import compute_forces
+    from endoforce.params import Params
+
+    spec = {"study": {"name": "fe", "wall": "continuum"}, "vary": {"E_W": [55.0, 220.0]}}
+    res = run_study(spec, tmp_path / "out", n_workers=2, progress=False)
+    assert res.n_ok == 2, res.failures
+    rows = list(csv.DictReader(open(res.results_csv)))
+    for row in rows:
+        direct = compute_forces(Params(E_W=float(row["E_W"])), wall="continuum")
+        # same code, same mesh, one BLAS thread vs several: agreement to rounding
+        assert float(row["F_A_pN"]) == pytest.approx(direct.F_A_pN, rel=1e-9)
+        assert float(row["R_W_nm"]) == pytest.approx(direct.R_W_nm, rel=1e-9)
