@@ -30,6 +30,8 @@ def main() -> None:
     ap.add_argument("--only", default="all", choices=("all", "linear", "full"))
     ap.add_argument("--h-face", type=float, default=None, help="FE face mesh size, nm")
     ap.add_argument("--out", default=str(Path(__file__).parent / "out" / "inversion"))
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="runs per case; the fastest wall time is reported (shared machines)")
     args = ap.parse_args()
     params = Params()
     t0 = time.perf_counter()
@@ -45,14 +47,21 @@ def main() -> None:
     if args.only in ("all", "full"):
         cases += [("full", "paper", False, params), ("full", "gauss-newton", False, params)]
     for label, method, linear, p in cases:
-        res = invert(fb.r_nm, fb.f_A_mpa, p, method, linear=linear,
-                     options=InversionOptions(h_face_nm=args.h_face), progress=print)
+        best, cpu = None, float("inf")
+        for _ in range(args.repeat):
+            c0 = time.process_time()
+            res = invert(fb.r_nm, fb.f_A_mpa, p, method, linear=linear,
+                         options=InversionOptions(h_face_nm=args.h_face))
+            cpu = min(cpu, time.process_time() - c0)
+            if best is None or res.wall_time_s < best.wall_time_s:
+                best = res
+        res = best
         write_inversion_outputs(res, Path(args.out) / f"{label}-{method}")
-        row = dict(case=label, **res.summary())
+        row = dict(case=label, cpu_time_s=cpu, **res.summary())
         rows.append(row)
         print(f"== {label:6s} {method:13s} E_A = {res.E_A:.4f} (ref {res.E_A_reference:.4f}) "
               f"history {[round(e, 4) for e in res.history]} iterations {res.iterations} "
-              f"forward solves {res.forward_solves} wall {res.wall_time_s:.1f} s "
+              f"forward solves {res.forward_solves} wall {res.wall_time_s:.1f} s cpu {cpu:.1f} s "
               f"hole {res.hole_radius_nm:.1f}/{res.hole_radius_spatial_nm:.1f} nm "
               f"width {res.width_20_80_nm:.1f} nm reachable {res.reachable} "
               f"min J_e {res.min_Je:.3f}")

@@ -64,7 +64,7 @@ class InversionOptions:
     n_corrections: int | None = None
     step: float = 1.0
     sign: int | None = None
-    n_basis: int = 24
+    n_basis: int = 40
     gauss_newton: GaussNewtonOptions = GaussNewtonOptions()
     check_reachability: bool = True
     h_face_nm: float | None = None

@@ -31,12 +31,23 @@ class FEForwardModel:
         self.params = params
         self.model = GrowthModel(params, GrowthOptions(**kw))
         self._basis_fns = [self._basis_function(j) for j in range(basis.n)]
+        self._design_cache: tuple[np.ndarray, np.ndarray] | None = None
         self.solves = 0
         self.jacobians = 0
 
+    def _design(self, R_nm: np.ndarray) -> np.ndarray:
+        """Basis matrix at R_nm, cached: the model asks for the same integration points often."""
+        R = np.asarray(R_nm, dtype=float)
+        cached = self._design_cache
+        if cached is not None and cached[0].shape == R.shape and np.array_equal(cached[0], R):
+            return cached[1]
+        mat = self.basis.matrix(R)
+        self._design_cache = (R.copy(), mat)
+        return mat
+
     def _basis_function(self, j: int) -> Callable[[np.ndarray], np.ndarray]:
         def phi(R_nm: np.ndarray) -> np.ndarray:
-            return self.basis.matrix(R_nm)[:, j]
+            return self._design(R_nm)[:, j]
         return phi
 
     def _wrap(self, res, q_on_r: np.ndarray, coeffs: np.ndarray | None) -> ForwardEval:
@@ -77,7 +88,7 @@ class FEForwardModel:
         c = np.asarray(coeffs, dtype=float).copy()
 
         def q_fn(R_nm: np.ndarray) -> np.ndarray:
-            return self.basis.matrix(R_nm) @ c
+            return self._design(R_nm) @ c
         start = initial.state if initial is not None else None
         self.solves += 1
         try:

@@ -28,10 +28,10 @@ from endoforce.inverse.metrics import fit_error
 class GaussNewtonOptions:
     """Levenberg-Marquardt controls; defaults measured on the baseline (docs/inversion.md)."""
 
-    max_iterations: int = 20
+    max_iterations: int = 30
     smoothness: float = 1e-4
     initial_damping: float = 1e-3
-    rtol: float = 1e-3
+    rtol: float = 1e-4
     #: stop when the misfit part of the cost is below this (an exact fit, e.g. synthetic data)
     atol: float = 1e-12
     #: largest change of q per step, relative to max q (keeps warm-started solves close)
@@ -40,7 +40,7 @@ class GaussNewtonOptions:
     max_wall_time_s: float = float("inf")
     #: Rounds of iteratively reweighted least squares towards the L1 misfit that E_A measures
     #: (weights 1/sqrt(e^2 + (irls_floor max|f_A|)^2), e the pointwise misfit); 0: plain L2.
-    #: Measured at baseline: 2 rounds take E_A from 0.045 to 0.034 (docs/inversion.md).
+    #: Measured at baseline: 2 rounds lower E_A by ~0.005-0.01 (docs/inversion.md).
     irls_rounds: int = 2
     irls_floor: float = 0.02
     irls_iterations: int = 3
