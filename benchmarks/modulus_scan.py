@@ -41,7 +41,7 @@ def main() -> None:
             opts = InversionOptions(h_face_nm=args.h_face, gauss_newton=GaussNewtonOptions(
                 max_wall_time_s=args.max_wall))
             res = invert(fb.r_nm, fb.f_A_mpa, p, args.method, options=opts,
-                         progress=lambda s, mu=mu_kpa: log.write(f"[{mu}] {s}\n") or log.flush())
+                         progress=lambda s, mu=mu_kpa: print(f"[{mu}] {s}", file=log, flush=True))
             row = dict(mu_A_kPa=mu_kpa, ok=True, **res.summary())
             print(f"{mu_kpa:8d} {res.E_A:7.4f} {str(res.reachable):>6} {res.min_Je:7.3f} "
                   f"{res.max_strain:8.3f} {res.t:6.2f} {res.hole_radius_spatial_nm:8.1f} "
