@@ -41,7 +41,8 @@ def test_jobqueue_cluster_pins_blas_threads_in_the_job_script():
     pytest.importorskip("dask_jobqueue")
     from endoforce.study import make_jobqueue_cluster
 
-    cluster = make_jobqueue_cluster("slurm", {"queue": "short", "walltime": "00:30:00"})
+    cluster = make_jobqueue_cluster("slurm", {"queue": "short", "walltime": "00:30:00",
+                                              "scheduler_options": {"dashboard_address": ":0"}})
     try:
         script = cluster.job_script()
     finally:
