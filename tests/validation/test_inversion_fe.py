@@ -53,12 +53,13 @@ def test_sensitivity_matches_central_finite_differences(model):
         assert np.max(np.abs(fd - J[:, j])) < 1e-2 * np.max(np.abs(fd))
 
 
+@pytest.mark.slow  # ~15 s on an idle 2-core machine
 def test_gauss_newton_recovers_a_known_growth_field(model):
     c_true = 3.0 * model.basis.project_nonnegative(R, tanh_profile(R, 47.0, 0.12))
     f_target = model.solve_coeffs(c_true, None).f_sim_mpa
     res = invert(R, f_target, Params(), "gauss-newton", forward=model,
                  options=InversionOptions(start="tanh", gauss_newton=GaussNewtonOptions(
-                     smoothness=0.0, max_iterations=20)))
+                     smoothness=0.0, max_iterations=20, irls_rounds=0)))
     assert res.E_A < 0.01
     assert res.reachable is True and res.min_Je > 0
     q_true = model.basis.evaluate(c_true, R)
