@@ -24,6 +24,8 @@ def main() -> None:
     ap.add_argument("--wall", default="continuum", choices=("continuum", "spring"))
     ap.add_argument("--method", default="gauss-newton", choices=("gauss-newton", "paper"))
     ap.add_argument("--h-face", type=float, default=None)
+    ap.add_argument("--mu", type=float, nargs="*", default=None,
+                    help="mu_A values in kPa (default: 20 40 60 80 120 160)")
     ap.add_argument("--max-wall", type=float, default=240.0,
                     help="wall-time cap of one fit, s (the fit stops and reports where it is)")
     ap.add_argument("--out", default=str(Path(__file__).parent / "out" / "modulus_scan.json"))
@@ -35,7 +37,7 @@ def main() -> None:
     log = open(Path(args.out).with_suffix(".log"), "w")  # noqa: SIM115 - closed at the end
     print(f"{'mu_A kPa':>8} {'E_A':>7} {'reach':>6} {'min Je':>7} {'max eps':>8} {'t':>6} "
           f"{'hole nm':>8} {'solves':>6} {'s':>6}")
-    for mu_kpa in MU_A_KPA:
+    for mu_kpa in (args.mu or MU_A_KPA):
         p = base.replace(mu_A=mu_kpa * 1e-3)
         try:
             opts = InversionOptions(h_face_nm=args.h_face, gauss_newton=GaussNewtonOptions(
@@ -43,12 +45,12 @@ def main() -> None:
             res = invert(fb.r_nm, fb.f_A_mpa, p, args.method, options=opts,
                          progress=lambda s, mu=mu_kpa: print(f"[{mu}] {s}", file=log, flush=True))
             row = dict(mu_A_kPa=mu_kpa, ok=True, **res.summary())
-            print(f"{mu_kpa:8d} {res.E_A:7.4f} {str(res.reachable):>6} {res.min_Je:7.3f} "
+            print(f"{mu_kpa:8g} {res.E_A:7.4f} {str(res.reachable):>6} {res.min_Je:7.3f} "
                   f"{res.max_strain:8.3f} {res.t:6.2f} {res.hole_radius_spatial_nm:8.1f} "
                   f"{res.forward_solves:6d} {res.wall_time_s:6.1f}", flush=True)
         except (ForwardFailure, RuntimeError) as exc:
             row = dict(mu_A_kPa=mu_kpa, ok=False, error=str(exc))
-            print(f"{mu_kpa:8d}  failed: {exc}")
+            print(f"{mu_kpa:8g}  failed: {exc}")
         rows.append(row)
     works = [r["mu_A_kPa"] for r in rows if r.get("ok") and r.get("reachable")
              and r.get("E_A", 1.0) <= 0.05]
