@@ -82,3 +82,35 @@ def test_missing_profile_file(tmp_path):
     res = run("forces", "--wall", "spring", "--profiles", tmp_path / "nope.csv", "--out",
               tmp_path)
     assert res.exit_code == 2 and "no such profile file" in text(res)
+
+
+def test_growth_command_writes_growth_profile_csv(tmp_path):
+    res = run("growth", "--profile", "tanh", "--h-face-nm", 5, "--order", 2, "--no-target",
+              "--out", tmp_path)
+    assert res.exit_code == 0, res.output
+    header = (tmp_path / "growth_profile.csv").read_text().splitlines()[0]
+    assert header == "r_nm,g,f_target_mpa,f_sim_mpa"
+    data = np.loadtxt(tmp_path / "growth_profile.csv", delimiter=",", skiprows=1)
+    assert data[0, 3] < 0 < data[-200, 3]  # pull in the centre, push in the ring
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["peak_pull_sim_mpa"] == pytest.approx(0.5, rel=2e-3)
+    assert (tmp_path / "growth_fig5.png").stat().st_size > 1000
+
+
+def test_growth_command_rejects_a_missing_profile(tmp_path):
+    res = run("growth", "--profile", tmp_path / "g.csv", "--out", tmp_path)
+    assert res.exit_code == 2 and "no such file" in text(res)
+
+
+def test_study_command_runs_resumes_and_rejects_bad_files(tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text('[study]\nname = "t"\nwall = "spring"\noutputs = ["F_A_pN", "R_W_nm"]\n'
+                 '[vary]\nP0 = [0.3, 0.5]\n')
+    res = run("study", f, "--out", tmp_path / "o", "--scheduler", "synchronous")
+    assert res.exit_code == 0, res.output
+    assert "2 computed" in text(res)
+    res = run("study", f, "--out", tmp_path / "o", "--scheduler", "synchronous")
+    assert "2 reused, 0 computed" in text(res)
+    f.write_text('[study]\nname = "t"\n[vary]\nP00 = [1]\n')
+    res = run("study", f, "--out", tmp_path / "o2", "--scheduler", "synchronous")
+    assert res.exit_code == 2 and "did you mean 'P0'" in text(res)

@@ -144,3 +144,16 @@ def test_binary_imod_model_reads_like_its_model2point_export(tmp_path):
     assert len(from_mod) == len(from_txt)
     for a, b in zip(from_mod, from_txt, strict=True):
         assert np.allclose(np.abs(a.x_nm), np.abs(b.x_nm), atol=1e-3)
+
+
+def test_depth_weighting_by_halves_counts_repeats():
+    profiles = read_csv_profiles(EXAMPLE_PROFILES)
+    halves = select_halves(profiles, "all")
+    from endoforce.profile import mean_from_halves
+
+    deep = max(halves, key=lambda h: h.depth_nm)
+    resample = halves + [deep] * 10
+    by_profile = mean_from_halves(resample)
+    by_half = mean_from_halves(resample, depth_weights="halves")
+    assert by_half.mean_depth_nm > by_profile.mean_depth_nm
+    assert by_profile.mean_depth_nm == pytest.approx(mean_from_halves(halves).mean_depth_nm)

@@ -398,11 +398,21 @@ def study(
         except StudyError as exc:
             raise UserError(str(exc)) from exc
 
-    result = _run_guarded(_go)
-    console.print(f"[green]study done[/]: {result}")
+    try:
+        result = _run_guarded(_go)
+    except KeyboardInterrupt as exc:
+        console.print(f"[yellow]interrupted[/]: {exc or 'finished points are kept'}; re-run the "
+                      "same command to complete the study")
+        raise typer.Exit(130) from None
+    console.print(f"[green]study done[/]: {result.describe()}")
+    if result.n_failed:
+        console.print(f"[yellow]{result.n_failed} point(s) failed[/]: see {out}/results.csv "
+                      "(status, error) and their records under points/")
     if plot:
         paths = _run_guarded(plot_study, out)
         console.print(f"wrote {len(paths)} plot(s) under {out}")
+    if result.n_failed:
+        raise typer.Exit(1)
 
 
 def main() -> None:  # pragma: no cover - console-script entry

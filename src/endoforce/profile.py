@@ -358,8 +358,16 @@ def _gaussian_model(r: np.ndarray, A: float, beta: float, B: float) -> np.ndarra
     return -A * np.exp(-beta * r * r) + B
 
 
-def mean_from_halves(halves: Sequence[Half], grid_step_nm: float = 0.5) -> MeanProfile:
-    """Normalise, spline, average, rescale and fit a Gaussian (SPEC section 2 steps 3-4)."""
+def mean_from_halves(halves: Sequence[Half], grid_step_nm: float = 0.5,
+                     depth_weights: str = "profiles") -> MeanProfile:
+    """Normalise, spline, average, rescale and fit a Gaussian (SPEC section 2 steps 3-4).
+
+    ``depth_weights``: "profiles" scales by the mean peak depth of the distinct profiles used
+    (the paper's seven depths give A = 8.8 nm); "halves" averages over the halves as given,
+    repeats included, which is what a bootstrap resample of halves needs.
+    """
+    if depth_weights not in ("profiles", "halves"):
+        raise ValueError(f"depth_weights={depth_weights!r} is not 'profiles' or 'halves'")
     if not halves:
         raise ProfileError("no profile halves selected")
     r_max = min(float(h.r_nm[-1]) for h in halves)
@@ -367,8 +375,10 @@ def mean_from_halves(halves: Sequence[Half], grid_step_nm: float = 0.5) -> MeanP
         raise ProfileError(f"the selected halves share only r <= {r_max:.3g} nm; too short")
     r = np.arange(0.0, r_max + 1e-9, grid_step_nm)
     normed = [CubicSpline(h.r_nm, h.w_nm / h.depth_nm)(r) for h in halves]
-    depths = {h.profile_id: h.depth_nm for h in halves}
-    mean_depth = float(np.mean(list(depths.values())))
+    if depth_weights == "halves":
+        mean_depth = float(np.mean([h.depth_nm for h in halves]))
+    else:
+        mean_depth = float(np.mean(list({h.profile_id: h.depth_nm for h in halves}.values())))
     w = np.mean(normed, axis=0) * mean_depth
     A0 = float(max(-w.min(), 1e-3))
     half_depth = r[np.argmax(w > w.min() / 2)] if np.any(w > w.min() / 2) else r_max / 3

@@ -137,7 +137,7 @@ def shape_from_halves(profiles: str | None, selection: str | None,
     if profiles is None:
         raise ValueError("resampling halves needs a profiles file")
     halves = selected_halves(profiles, selection)
-    fit = profile.mean_from_halves([halves[i] for i in indices])
+    fit = profile.mean_from_halves([halves[i] for i in indices], depth_weights="halves")
     return GaussianShape(float(fit.A_nm), float(fit.beta_per_nm2))
 
 
