@@ -72,6 +72,10 @@ class InversionOptions:
     #: gauss-newton start: grow the start profile to the required peak pull, but no further
     #: than this t (near the model's limit point the start state is too stiff to move from).
     start_t_max: float = 5.0
+    #: gauss-newton starts from this fraction of the grown start: the state at the required peak
+    #: pull can sit next to a limit point of the growth path (seen at mu_A = 60 kPa), from which
+    #: every step fails.
+    start_scale: float = 0.8
 
 
 @dataclass(frozen=True)
@@ -204,7 +208,7 @@ def invert(r_nm: np.ndarray, f_target_mpa: np.ndarray, params: Params,
             say(f"gauss-newton: the start profile cannot reach the stop target ({exc}); "
                 f"starting from its last converged state, t = {ev0.t:.3g}")
             info["start_failure"] = str(exc)
-        c0 = model.basis.project_nonnegative(r_nm, ev0.q_on_r)
+        c0 = options.start_scale * model.basis.project_nonnegative(r_nm, ev0.q_on_r)
         run = gauss_newton_fit(model, f_target, c0, normalised=normalised, initial=ev0,
                                options=options.gauss_newton, progress=say)
         ev, history = run.state, run.history
