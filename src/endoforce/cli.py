@@ -337,6 +337,19 @@ def invert_cmd(
                   f"(spatial {result.hole_radius_spatial_nm:.1f} nm); wrote {out}")
 
 
+def _linear_figures(balance, params: Params, out: Path) -> dict[str, Any]:
+    """The paper's linear-strain, normalised fit (its Fig. 7), figures renamed linear_*.png."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        result, extra = _inversion_stage(balance, params, Path(tmp), "paper", True, None)
+        for name in ("growth_profile.png", "growth_force_fit.png"):
+            if (Path(tmp) / name).exists():
+                (Path(tmp) / name).replace(out / f"linear_{name}")
+    return {"linear_paper_E_A": result.E_A, "linear_paper_history": list(result.history),
+            "linear_paper_hole_radius_nm": result.hole_radius_nm}
+
+
 @app.command()
 def run(
     out: OutOpt = Path("endoforce-out"),
@@ -345,6 +358,12 @@ def run(
     wall: Annotated[WallChoice, typer.Option(help="Wall model.")] = WallChoice.continuum,
     h_face_nm: Annotated[float | None, typer.Option(
         help="Actin mesh size on the membrane face, nm (default: the model's).")] = None,
+    linear_fit: Annotated[bool, typer.Option(
+        "--linear-fit/--no-linear-fit", help="Also run the paper's linear-strain normalised "
+                                             "fit (its Fig. 7; under a second).")] = True,
+    bands: Annotated[Path | None, typer.Option(
+        help="Folder of a finished bootstrap study (endoforce study studies/uncertainty.toml): "
+             "its 5-95% bands go into the report.")] = None,
     set_: SetOpt = None,
     params_file: ParamsFileOpt = None,
 ) -> None:
@@ -358,23 +377,41 @@ def run(
     balance, _ = _run_guarded(_forces_stage, params, out, wall.value, None, None, None, "full",
                               "gaussian", 46.0)
     t_forces = time.perf_counter() - t0
-    estimates = all_estimates(balance.F_A_pN)
-    _merge_summary(out, {"estimates": estimates})
+    _merge_summary(out, {"estimates": all_estimates(balance.F_A_pN)})
+    if linear_fit:
+        _merge_summary(out, _run_guarded(_linear_figures, balance, params, out))
+    t_linear = time.perf_counter() - t0 - t_forces
     result, extra = _run_guarded(_inversion_stage, balance, params, out, method.value, False,
                                  h_face_nm)
-    t_inv = time.perf_counter() - t0 - t_forces
-    extra["wall_time_s"] = time.perf_counter() - t0
-    extra["timing_s"] = {"forces": t_forces, "inversion": t_inv}
+    t_inv = time.perf_counter() - t0 - t_forces - t_linear
+    extra["timing_s"] = {"forces": t_forces, "linear_fit": t_linear, "inversion": t_inv}
     summary = _merge_summary(out, extra)
     t1 = time.perf_counter()
     figures = sorted(out.glob("*.png"))
+    if bands is not None:
+        from endoforce.study import load_bands
+
+        summary["uncertainty_bands"] = _run_guarded(_band_rows, load_bands, bands)
+        figures += sorted((bands / "plots").glob("*band*.png"))
     write_report(summary, figures, out / "report.html")
     summary["timing_s"]["report"] = time.perf_counter() - t1
     summary["wall_time_s"] = time.perf_counter() - t0
     _write_json(out / "summary.json", summary)
     console.print(f"[green]F_A = {balance.F_A_pN:.0f} pN, R_W = {balance.R_W_nm:.1f} nm, "
-                  f"E_A = {result.E_A:.3f}, hole radius {result.hole_radius_nm:.1f} nm[/]; "
+                  f"E_A = {result.E_A:.3f}, hole radius {result.hole_radius_nm:.1f} nm "
+                  f"(on the membrane {result.hole_radius_spatial_nm:.1f} nm)[/]; "
                   f"report: {out / 'report.html'}")
+
+
+def _band_rows(load_bands, folder: Path) -> dict[str, str]:
+    """Report rows 'median [5%, 95%] unit' from a bootstrap study's bands."""
+    if not (folder / "bands.json").exists():
+        raise UserError(f"--bands {folder}: no bands.json (run a bootstrap study there first)")
+    rows = {}
+    for name, b in load_bands(folder)["outputs"].items():
+        rows[name] = (f"{b['median']:.4g} [{b['low']:.4g}, {b['high']:.4g}] {b.get('unit', '')}"
+                      f" (nominal {b['nominal']:.4g})")
+    return rows
 
 
 @app.command()
