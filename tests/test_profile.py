@@ -146,14 +146,19 @@ def test_binary_imod_model_reads_like_its_model2point_export(tmp_path):
         assert np.allclose(np.abs(a.x_nm), np.abs(b.x_nm), atol=1e-3)
 
 
-def test_depth_weighting_by_halves_counts_repeats():
-    profiles = read_csv_profiles(EXAMPLE_PROFILES)
-    halves = select_halves(profiles, "all")
+def test_bootstrap_depth_weights_count_draws_and_reduce_to_the_plain_mean():
+    from collections import Counter
+
     from endoforce.profile import mean_from_halves
 
+    halves = select_halves(read_csv_profiles(EXAMPLE_PROFILES), "outlier_rejection")
+    sides = Counter(h.profile_id for h in halves)
+    weights = [1.0 / sides[h.profile_id] for h in halves]
+    plain = mean_from_halves(halves)
+    assert mean_from_halves(halves, depth_weights=weights).mean_depth_nm == pytest.approx(
+        plain.mean_depth_nm, rel=1e-12)
     deep = max(halves, key=lambda h: h.depth_nm)
     resample = halves + [deep] * 10
-    by_profile = mean_from_halves(resample)
-    by_half = mean_from_halves(resample, depth_weights="halves")
-    assert by_half.mean_depth_nm > by_profile.mean_depth_nm
-    assert by_profile.mean_depth_nm == pytest.approx(mean_from_halves(halves).mean_depth_nm)
+    w = [1.0 / sides[h.profile_id] for h in resample]
+    assert mean_from_halves(resample, depth_weights=w).mean_depth_nm > plain.mean_depth_nm
+    assert mean_from_halves(resample).mean_depth_nm == pytest.approx(plain.mean_depth_nm)

@@ -359,15 +359,17 @@ def _gaussian_model(r: np.ndarray, A: float, beta: float, B: float) -> np.ndarra
 
 
 def mean_from_halves(halves: Sequence[Half], grid_step_nm: float = 0.5,
-                     depth_weights: str = "profiles") -> MeanProfile:
+                     depth_weights: Sequence[float] | None = None) -> MeanProfile:
     """Normalise, spline, average, rescale and fit a Gaussian (SPEC section 2 steps 3-4).
 
-    ``depth_weights``: "profiles" scales by the mean peak depth of the distinct profiles used
-    (the paper's seven depths give A = 8.8 nm); "halves" averages over the halves as given,
-    repeats included, which is what a bootstrap resample of halves needs.
+    The mean profile is scaled by the mean peak depth of the distinct profiles used (the
+    paper's seven depths give A = 8.8 nm). ``depth_weights`` (one per half) replaces that by a
+    weighted mean over the halves as given, repeats included: a bootstrap resample weights
+    each drawn half by 1 / (halves of its profile in the original selection), so the original
+    sample gives the plain per-profile mean and a resample counts what it drew.
     """
-    if depth_weights not in ("profiles", "halves"):
-        raise ValueError(f"depth_weights={depth_weights!r} is not 'profiles' or 'halves'")
+    if depth_weights is not None and len(depth_weights) != len(halves):
+        raise ValueError(f"{len(depth_weights)} depth weights for {len(halves)} halves")
     if not halves:
         raise ProfileError("no profile halves selected")
     r_max = min(float(h.r_nm[-1]) for h in halves)
@@ -375,8 +377,8 @@ def mean_from_halves(halves: Sequence[Half], grid_step_nm: float = 0.5,
         raise ProfileError(f"the selected halves share only r <= {r_max:.3g} nm; too short")
     r = np.arange(0.0, r_max + 1e-9, grid_step_nm)
     normed = [CubicSpline(h.r_nm, h.w_nm / h.depth_nm)(r) for h in halves]
-    if depth_weights == "halves":
-        mean_depth = float(np.mean([h.depth_nm for h in halves]))
+    if depth_weights is not None:
+        mean_depth = float(np.average([h.depth_nm for h in halves], weights=depth_weights))
     else:
         mean_depth = float(np.mean(list({h.profile_id: h.depth_nm for h in halves}.values())))
     w = np.mean(normed, axis=0) * mean_depth

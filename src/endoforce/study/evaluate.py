@@ -7,6 +7,7 @@ keeps no state between calls.
 
 from __future__ import annotations
 
+from collections import Counter
 from typing import Any
 
 import numpy as np
@@ -137,7 +138,9 @@ def shape_from_halves(profiles: str | None, selection: str | None,
     if profiles is None:
         raise ValueError("resampling halves needs a profiles file")
     halves = selected_halves(profiles, selection)
-    fit = profile.mean_from_halves([halves[i] for i in indices], depth_weights="halves")
+    sides = Counter(h.profile_id for h in halves)
+    drawn = [halves[i] for i in indices]
+    fit = profile.mean_from_halves(drawn, depth_weights=[1.0 / sides[h.profile_id] for h in drawn])
     return GaussianShape(float(fit.A_nm), float(fit.beta_per_nm2))
 
 
