@@ -392,10 +392,12 @@ def run(
         from endoforce.study import load_bands
 
         summary["uncertainty_bands"] = _run_guarded(_band_rows, load_bands, bands)
+        summary["uncertainty_bands_source"] = str(bands)
         figures += sorted((bands / "plots").glob("*band*.png"))
+    summary["inversion_wall_time_s"] = summary.get("wall_time_s")
+    summary["wall_time_s"] = time.perf_counter() - t0
     write_report(summary, figures, out / "report.html")
     summary["timing_s"]["report"] = time.perf_counter() - t1
-    summary["wall_time_s"] = time.perf_counter() - t0
     _write_json(out / "summary.json", summary)
     console.print(f"[green]F_A = {balance.F_A_pN:.0f} pN, R_W = {balance.R_W_nm:.1f} nm, "
                   f"E_A = {result.E_A:.3f}, hole radius {result.hole_radius_nm:.1f} nm "

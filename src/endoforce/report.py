@@ -18,7 +18,7 @@ HEADLINE = (
     ("beta_per_nm2", "Profile beta", "1/nm^2", "not printed"),
     ("E_A", "Growth fit error E_A (spatial frame)", "-", "0.11 (full magnitude)"),
     ("E_A_reference", "E_A in the reference frame", "-", None),
-    ("hole_radius_nm", "Hole radius (g = 0.5), reference R", "nm", "45-50"),
+    ("hole_radius_nm", "Hole radius (g = 0.5), reference R", "nm", None),
     ("hole_radius_spatial_nm", "Hole radius on the membrane (spatial)", "nm", "45-50"),
     ("width_20_80_relative", "20%->80% width / hole radius", "-", "~0.3"),
     ("mu_A_mpa", "Actin shear modulus", "MPa", "0.08"),
@@ -38,7 +38,17 @@ CAPTIONS = {
     "growth_profile": "Fig. 8 analogue: full-magnitude growth profile g(R), nonlinear model.",
     "growth_force_fit": "Fig. 9 analogue: simulated vs required force at full magnitude.",
     "growth_fig5": "Fig. 5 analogue: growth G_zz and Cauchy sigma_zz on the deformed network.",
+    "f_A_mpa_band": "Beyond the paper: f_A(r), median and 5-95% band (bootstrap of the traced "
+                    "halves, P0 sampled).",
+    "g_lgt_band": "Beyond the paper: growth profile from linear growth theory, 5-95% band.",
+    "g_band": "Beyond the paper: fitted growth profile g(R), 5-95% band.",
 }
+
+
+def figure_order(paths: Sequence[Path]) -> list[Path]:
+    """The run's figures in the paper's order (CAPTIONS), unknown ones last by name."""
+    rank = {stem: i for i, stem in enumerate(CAPTIONS)}
+    return sorted(paths, key=lambda p: (rank.get(Path(p).stem, len(rank)), Path(p).name))
 
 
 def _fmt(value: Any) -> str:
@@ -84,11 +94,13 @@ def write_report(summary: dict[str, Any], figures: Sequence[Path], path: str | P
     params = summary.get("params", {})
     param_rows = "".join(f"<tr><td>{html.escape(k)}</td><td>{_fmt(v)}</td></tr>"
                          for k, v in sorted(params.items()))
-    figs = "".join(_img(Path(f)) for f in figures if Path(f).exists())
+    figs = "".join(_img(Path(f)) for f in figure_order(figures) if Path(f).exists())
     bands = summary.get("uncertainty_bands")
     band_html = ""
     if bands:
-        band_html = "<h2>Uncertainty bands (5-95%)</h2><table>" + "".join(
+        source = html.escape(str(summary.get("uncertainty_bands_source", "")))
+        band_html = (f"<h2>Uncertainty bands (5-95%)</h2><p>From the bootstrap study in "
+                     f"<code>{source}</code> (median [5%, 95%]).</p><table>") + "".join(
             f"<tr><td>{html.escape(k)}</td><td>{_fmt(v)}</td></tr>" for k, v in bands.items()
         ) + "</table>"
     doc = f"""<!DOCTYPE html>
