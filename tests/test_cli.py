@@ -114,3 +114,22 @@ def test_study_command_runs_resumes_and_rejects_bad_files(tmp_path):
     f.write_text('[study]\nname = "t"\n[vary]\nP00 = [1]\n')
     res = run("study", f, "--out", tmp_path / "o2", "--scheduler", "synchronous")
     assert res.exit_code == 2 and "did you mean 'P0'" in text(res)
+
+
+def test_run_end_to_end_writes_every_file_and_key_of_spec_section_10(tmp_path):
+    res = run("run", "--out", tmp_path, "--h-face-nm", 4)
+    assert res.exit_code == 0, res.output
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    for key in ("F_A_pN", "R_W_nm", "net_force_residual", "delta_nm", "beta_per_nm2", "params",
+                "E_A", "hole_radius_nm", "hole_radius_spatial_nm", "mu_A_mpa", "iterations",
+                "wall_time_s"):
+        assert key in summary, key
+    assert summary["R_W_nm"] == pytest.approx(48.0, abs=0.2)
+    assert summary["E_A"] < 0.1 and 40 < summary["hole_radius_spatial_nm"] < 55
+    assert (tmp_path / "forces.csv").read_text().startswith(
+        "r_nm,f_A_mpa,f_W_mpa,f_M_mpa,f_CGP_mpa,P0_mpa")
+    assert (tmp_path / "growth_profile.csv").read_text().startswith(
+        "r_nm,g,f_target_mpa,f_sim_mpa")
+    report = (tmp_path / "report.html").read_text()
+    assert report.count("data:image/png;base64,") >= 6  # figures embedded: self-contained
+    assert "Force per filament" in report and "Euler buckling" in report
