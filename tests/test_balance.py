@@ -50,3 +50,26 @@ def test_flat_membrane_needs_no_actin_force():
 
     res = solve_spring_wall(GaussianShape(0.0, 2e-3), params, r)
     assert np.allclose(-(params.P0 + res.f_W_mpa), 0, atol=1e-9)
+
+
+def test_psi_polynomial_f_M_has_edge_artefacts_unless_fitted_wider(params):
+    from endoforce.profile import PsiPolynomialShape, fit_psi_polynomial
+    from endoforce.shape import GaussianShape
+
+    gauss = GaussianShape.from_params(params)
+    base = compute_forces(params, wall="spring")
+    out = {}
+    for r_max in (46.0, 60.0):
+        r = np.linspace(0, r_max, 300)
+        poly = PsiPolynomialShape(fit_psi_polynomial(r, gauss(r)), gauss, float(gauss(0.0)))
+        fb = compute_forces(params, wall="spring", membrane_shape=poly)
+        diff = np.abs(fb.f_M_mpa - base.f_M_mpa)
+        out[r_max] = (fb, fb.r_nm[np.argmax(diff)], diff.max())
+    # SPEC section 3: fitted to the data's end (46 nm) the polynomial's f_M spikes there ...
+    fb46, where46, size46 = out[46.0]
+    assert 43.0 < where46 < 46.0 and size46 > 0.05
+    assert fb46.F_A_pN > 1.01 * base.F_A_pN
+    # ... fitted to 60 nm the spike moves past R_W and F_A agrees with the Gaussian to 1%
+    fb60, where60, _ = out[60.0]
+    assert where60 > 55.0
+    assert fb60.F_A_pN == pytest.approx(base.F_A_pN, rel=0.01)

@@ -15,7 +15,7 @@ from typing import Any, Literal
 import numpy as np
 from scipy.integrate import trapezoid
 
-from endoforce.membrane import MembraneForm, Shape, coat_force, helfrich_force
+from endoforce.membrane import H_STENCIL_NM, MembraneForm, Shape, coat_force, helfrich_force
 from endoforce.params import Params
 from endoforce.shape import GaussianShape
 from endoforce.wall.base import WallResult
@@ -179,9 +179,11 @@ def compute_forces(params: Params, *, shape: Shape | None = None,
     r_nm = np.asarray(r_nm, dtype=float)
     wall_result = solve_wall(wall, shape, params, r_nm, wall_options)
     zeros = np.zeros_like(r_nm)
-    m_shape = shape if membrane_shape is None else membrane_shape
-    f_M = helfrich_force(m_shape, params, r_nm, form=membrane_form) if include_membrane else zeros
-    f_CGP = coat_force(m_shape, params, r_nm) if include_coat else zeros
+    f_M, f_CGP = zeros, zeros
+    if include_membrane:
+        f_M = _spliced(helfrich_force, shape, membrane_shape, params, r_nm, form=membrane_form)
+    if include_coat:
+        f_CGP = _spliced(coat_force, shape, membrane_shape, params, r_nm)
     f_A = -(params.P0 + wall_result.f_W_mpa + f_M + f_CGP)
     numbers = balance_numbers(r_nm, f_A)
     A_nm = getattr(shape, "A_nm", params.A)
@@ -193,6 +195,23 @@ def compute_forces(params: Params, *, shape: Shape | None = None,
         delta_nm=wall_result.delta_nm, beta_per_nm2=float(beta), A_nm=float(A_nm),
         wall=wall_result, params=params, shape=shape,
         wall_time_s=time.perf_counter() - t0)
+
+
+def _spliced(force, shape: Shape, membrane_shape: Shape | None, params: Params,
+             r_nm: np.ndarray, **kwargs: Any) -> np.ndarray:
+    """``force`` from ``membrane_shape`` where it is valid, from ``shape`` beyond.
+
+    A shape with ``valid_max_nm`` (the psi(s) polynomial) covers only its fit range; beyond it,
+    less the finite-difference stencil's reach, the force comes from ``shape`` (the Gaussian).
+    """
+    if membrane_shape is None:
+        return force(shape, params, r_nm, **kwargs)
+    f = force(membrane_shape, params, r_nm, **kwargs)
+    limit = getattr(membrane_shape, "valid_max_nm", None)
+    if limit is not None:
+        beyond = r_nm > limit - 4 * H_STENCIL_NM
+        f[beyond] = force(shape, params, r_nm, **kwargs)[beyond]
+    return f
 
 
 def write_forces_csv(result: ForceBalance, path: str | Path) -> Path:

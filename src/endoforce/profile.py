@@ -489,6 +489,11 @@ class PsiPolynomialShape:
     outside: GaussianShape
     w_offset_nm: float
 
+    @property
+    def valid_max_nm(self) -> float:
+        """Largest r covered by the polynomial's back-transform."""
+        return float(self._tables()[1][-1])
+
     def _tables(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         s, r, w = self.poly.back_transform()
         return s, r, w + self.w_offset_nm
