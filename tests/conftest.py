@@ -8,7 +8,9 @@ import pytest
 from endoforce.params import Params
 
 REPO = Path(__file__).resolve().parents[1]
-SHARED_DATA = REPO.parent / "shared" / "data" / "actincme"
+#: Real cryo-ET tracings (third-party, MIT; provenance in its README.md), copied from the
+#: project's shared/data/actincme so the suite runs from any clone.
+SHARED_DATA = REPO / "tests" / "data" / "actincme"
 EXAMPLE_PROFILES = REPO / "examples" / "synthetic_profiles.csv"
 
 
