@@ -76,6 +76,7 @@ from endoforce.actin.material import (
     linear_stress_and_tangent,
 )
 from endoforce.actin.mesh import hemisphere_mesh
+from endoforce.actin.profiles import TANH_ETA_PER_NM, TANH_R0_NM, tanh_growth
 from endoforce.params import Params
 
 Profile = Callable[[np.ndarray], np.ndarray]
@@ -229,10 +230,10 @@ class GrowthResult:
         return self.model.displacement_function(self)
 
 
-def tanh_profile(r0_nm: float = 52.5, eta_per_nm: float = 0.16) -> Profile:
+def tanh_profile(r0_nm: float = TANH_R0_NM, eta_per_nm: float = TANH_ETA_PER_NM) -> Profile:
     """g(R) = (1/2)(tanh(eta (R - r0)) + 1), the paper's starting profile (SPEC section 8)."""
     def g(R_nm: np.ndarray) -> np.ndarray:
-        return 0.5 * (np.tanh(eta_per_nm * (np.asarray(R_nm, dtype=float) - r0_nm)) + 1.0)
+        return tanh_growth(R_nm, r0_nm, eta_per_nm)
     return g
 
 

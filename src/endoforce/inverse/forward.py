@@ -16,6 +16,8 @@ import numpy as np
 from scipy.interpolate import BSpline
 from scipy.optimize import nnls
 
+from endoforce.actin.profiles import TANH_ETA_PER_NM, TANH_R0_NM, tanh_growth
+
 
 @dataclass(frozen=True)
 class Stop:
@@ -122,6 +124,7 @@ class GrowthBasis:
         return coeffs
 
 
-def tanh_profile(r_nm: np.ndarray, r0_nm: float = 52.5, eta_per_nm: float = 0.16) -> np.ndarray:
-    """The paper's start profile g(R) = (tanh(eta (R - r0)) + 1)/2 (SPEC section 8)."""
-    return 0.5 * (np.tanh(eta_per_nm * (np.asarray(r_nm, dtype=float) - r0_nm)) + 1.0)
+def tanh_profile(r_nm: np.ndarray, r0_nm: float = TANH_R0_NM,
+                 eta_per_nm: float = TANH_ETA_PER_NM) -> np.ndarray:
+    """The paper's start profile g(R) = (tanh(eta (R - r0)) + 1)/2 on r_nm (SPEC section 8)."""
+    return tanh_growth(r_nm, r0_nm, eta_per_nm)

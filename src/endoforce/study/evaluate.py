@@ -77,10 +77,11 @@ def run_growth(forces: Any, options: dict[str, Any]) -> dict[str, float]:
     the peak pull equals the required one (nonlinear; SPEC section 8) or to a peak strain of 0.1
     (linear), and its fit error E_A against f_A in the spatial frame (and the reference one)."""
     from endoforce.actin.forward import GrowthModel, GrowthOptions, StopCriterion, tanh_profile
+    from endoforce.actin.profiles import TANH_ETA_PER_NM, TANH_R0_NM
     from endoforce.inverse.metrics import fit_error
 
-    r0 = float(options.pop("r0_nm", 52.5))
-    eta = float(options.pop("eta_per_nm", 0.16))
+    r0 = float(options.pop("r0_nm", TANH_R0_NM))
+    eta = float(options.pop("eta_per_nm", TANH_ETA_PER_NM))
     stop_t = options.pop("stop_t", None)
     stop_strain = options.pop("stop_peak_strain", None)
     growth_options = GrowthOptions(**options)
