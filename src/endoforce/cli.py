@@ -94,20 +94,9 @@ def load_params(set_: list[str] | None, params_file: Path | None) -> Params:
 
 
 def _write_json(path: Path, data: dict[str, Any]) -> Path:
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2, sort_keys=True, default=_json_default))
-    tmp.replace(path)
-    return path
+    from endoforce.jsonio import write_json_atomic
 
-
-def _json_default(obj: Any) -> Any:
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, Path):
-        return str(obj)
-    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+    return write_json_atomic(path, data)
 
 
 def _forces_stage(params: Params, out: Path, wall: str, profiles: list[Path] | None,

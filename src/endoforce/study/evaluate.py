@@ -20,9 +20,6 @@ from endoforce.study.spec import (
     StudyPoint,
 )
 
-#: The paper's linear-strain runs stop at a peak strain of 0.1 (SPEC section 7).
-LINEAR_PEAK_STRAIN = 0.1
-
 
 def evaluate_point(point: StudyPoint) -> dict[str, Any]:
     """Run one study point; returns {"outputs": {name: number}, "curves": {name: list}}.
@@ -78,6 +75,7 @@ def run_growth(forces: Any, options: dict[str, Any]) -> dict[str, float]:
     (linear), and its fit error E_A against f_A in the spatial frame (and the reference one)."""
     from endoforce.actin.forward import GrowthModel, GrowthOptions, StopCriterion, tanh_profile
     from endoforce.actin.profiles import TANH_ETA_PER_NM, TANH_R0_NM
+    from endoforce.inverse import LINEAR_PEAK_STRAIN
     from endoforce.inverse.metrics import fit_error
 
     r0 = float(options.pop("r0_nm", TANH_R0_NM))
