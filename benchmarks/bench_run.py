@@ -29,11 +29,13 @@ def main() -> None:
             summary = json.loads((Path(tmp) / "summary.json").read_text())
         split = summary["timing_s"]
         print(f"run {i + 1}: process {total:.2f} s; forces {split['forces']:.2f} s, "
-              f"linear fit {split.get('linear_fit', 0):.2f} s, inversion {split['inversion']:.2f} s, "
+              f"linear fit {split.get('linear_fit', 0):.2f} s, "
+              f"inversion {split['inversion']:.2f} s, "
               f"report {split['report']:.3f} s; "
               f"F_A {summary['F_A_pN']:.0f} pN, R_W {summary['R_W_nm']:.2f} nm, "
               f"E_A {summary['E_A']:.4f}, forward solves {summary['forward_solves']}")
-    print(f"machine: {platform.processor() or platform.machine()}, python {platform.python_version()}")
+    machine = platform.processor() or platform.machine()
+    print(f"machine: {machine}, python {platform.python_version()}")
 
 
 if __name__ == "__main__":
