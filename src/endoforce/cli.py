@@ -372,6 +372,10 @@ def run(
     t_linear = time.perf_counter() - t0 - t_forces
     result, extra = _run_guarded(_inversion_stage, balance, params, out, method.value, False,
                                  h_face_nm)
+    try:
+        _fitted_network_figure(result, params, out, h_face_nm)
+    except Exception as exc:  # a figure must not lose the results already written
+        console.log(f"[yellow]could not draw the fitted network (growth_fig5.png): {exc}[/]")
     t_inv = time.perf_counter() - t0 - t_forces - t_linear
     extra["timing_s"] = {"forces": t_forces, "linear_fit": t_linear, "inversion": t_inv}
     summary = _merge_summary(out, extra)
@@ -392,6 +396,21 @@ def run(
                   f"E_A = {result.E_A:.3f}, hole radius {result.hole_radius_nm:.1f} nm "
                   f"(on the membrane {result.hole_radius_spatial_nm:.1f} nm)[/]; "
                   f"report: {out / 'report.html'}")
+
+
+def _fitted_network_figure(result, params: Params, out: Path, h_face_nm: float | None) -> None:
+    """Regrow the fitted q(R) and draw G_zz and sigma_zz on the deformed network (Fig. 5)."""
+    from endoforce.actin.figures import growth_figure
+    from endoforce.actin.forward import GrowthModel, GrowthOptions, StopCriterion
+    from endoforce.plots import save
+
+    if not result.t > 0:
+        return
+    r_grid, g = result.r_nm, result.q / result.t
+    options = GrowthOptions() if h_face_nm is None else GrowthOptions(h_face_nm=h_face_nm)
+    state = GrowthModel(params, options).solve(lambda R: np.interp(R, r_grid, g),
+                                               StopCriterion(t=result.t), r_grid)
+    save(growth_figure(state), out / "growth_fig5.png")
 
 
 def _band_rows(load_bands, folder: Path) -> dict[str, str]:
