@@ -126,14 +126,8 @@ def _forces_stage(params: Params, out: Path, wall: str, profiles: list[Path] | N
         membrane_shape = PsiPolynomialShape(poly, shape, float(ww[0]))
     console.log(f"forces: {wall} wall, f_M form {membrane_form}, f_M from {fm_source}")
     t0 = time.perf_counter()
-    try:
-        result = bal.compute_forces(params, shape=shape, wall=wall, membrane_form=membrane_form,
-                                    membrane_shape=membrane_shape, wall_options=wall_options)
-    except ModuleNotFoundError as exc:
-        if "continuum" in str(exc):
-            raise UserError("the continuum wall model is not installed in this build; "
-                            "use --wall spring") from exc
-        raise
+    result = bal.compute_forces(params, shape=shape, wall=wall, membrane_form=membrane_form,
+                                membrane_shape=membrane_shape, wall_options=wall_options)
     out.mkdir(parents=True, exist_ok=True)
     bal.write_forces_csv(result, out / "forces.csv")
     summary = result.summary()
@@ -153,11 +147,7 @@ def _forces_stage(params: Params, out: Path, wall: str, profiles: list[Path] | N
                                         membrane_form=membrane_form,
                                         membrane_shape=membrane_shape)
             others.append(("$f_A$ spring bed", spring))
-        no_coat = bal.compute_forces(params, shape=shape, wall="spring" if wall == "spring"
-                                     else wall, membrane_form=membrane_form,
-                                     membrane_shape=membrane_shape, include_coat=False,
-                                     wall_options=wall_options)
-        plots.save(plots.forces_figure(result, others, no_coat), out / "forces.png")
+        plots.save(plots.forces_figure(result, others), out / "forces.png")
     return result, summary
 
 

@@ -57,8 +57,8 @@ def coat_figure(balance: ForceBalance) -> Figure:
     return fig
 
 
-def forces_figure(balance: ForceBalance, others: Sequence[tuple[str, ForceBalance]] = (),
-                  no_coat: ForceBalance | None = None) -> Figure:
+def forces_figure(balance: ForceBalance,
+                  others: Sequence[tuple[str, ForceBalance]] = ()) -> Figure:
     """Force balance like the paper's Fig. 6 (top): -(P0+f_W), -(P0+f_W+f_M), f_A with and
     without the coat, and other balances (e.g. the spring bed); its parts f_W, f_M, f_CGP
     (bottom). The axis point, where f_CGP holds a cell average of its 1/r term, is not drawn."""
@@ -71,8 +71,8 @@ def forces_figure(balance: ForceBalance, others: Sequence[tuple[str, ForceBalanc
     ax.plot(r, -(P0 + f_W), "C0", label=r"$-(P_0+f_W)$")
     ax.plot(r, -(P0 + f_W + f_M), "C1", label=r"$-(P_0+f_W+f_M)$")
     ax.plot(r, balance.f_A_mpa[sl], "k", lw=2, label=r"$f_A$ (with coat)")
-    if no_coat is not None:
-        ax.plot(no_coat.r_nm[sl], no_coat.f_A_mpa[sl], "k--", lw=1, label=r"$f_A$ without coat")
+    # the same balance without the coat: f_A + f_CGP (eq. 1 is linear in the parts)
+    ax.plot(r, balance.f_A_mpa[sl] + f_CGP, "k--", lw=1, label=r"$f_A$ without coat")
     for label, other in others:
         ax.plot(other.r_nm[sl], other.f_A_mpa[sl], ":", lw=1.5,
                 label=f"{label} ($R_W$={other.R_W_nm:.1f} nm, $F_A$={other.F_A_pN:.0f} pN)")
