@@ -14,7 +14,9 @@ import numpy as np
 import typer
 from rich.console import Console
 
-from endoforce.params import ParameterError, Params, describe
+from endoforce.jsonio import write_json_atomic
+from endoforce.params import Params, describe
+from endoforce.profile import PSI_FIT_MAX_NM
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode="rich",
                   pretty_exceptions_enable=False,
@@ -69,13 +71,9 @@ def _fail(message: str, code: int = 2) -> None:
 
 def _run_guarded(fn, *args, **kwargs):
     """Run an API call; input errors become a clear message and exit 2, solver failures exit 3."""
-    from endoforce.profile import ProfileError
-
     try:
         return fn(*args, **kwargs)
-    except (ParameterError, ProfileError, UserError, FileNotFoundError) as exc:
-        _fail(str(exc))
-    except ValueError as exc:
+    except (ValueError, UserError, FileNotFoundError) as exc:  # incl. Parameter/ProfileError
         _fail(str(exc))
     except typer.Exit:
         raise
@@ -85,28 +83,19 @@ def _run_guarded(fn, *args, **kwargs):
 
 
 def load_params(set_: list[str] | None, params_file: Path | None) -> Params:
-    params = Params()
-    if params_file is not None:
-        params = Params.from_toml(params_file).with_overrides(set_ or [])
-    elif set_:
-        params = params.with_overrides(set_)
-    return params
+    base = Params() if params_file is None else Params.from_toml(params_file)
+    return base.with_overrides(set_ or [])
 
 
-def _write_json(path: Path, data: dict[str, Any]) -> Path:
-    from endoforce.jsonio import write_json_atomic
-
-    return write_json_atomic(path, data)
-
-
-def _forces_stage(params: Params, out: Path, wall: str, profiles: list[Path] | None,
-                  selection: str | None, voxel_nm: float | None, membrane_form: str,
-                  fm_source: str, poly_fit_max_nm: float, figures: bool = True,
+def _forces_stage(params: Params, out: Path, wall: str, profiles: list[Path] | None = None,
+                  selection: str | None = None, voxel_nm: float | None = None,
+                  membrane_form: str = "full", fm_source: str = "gaussian",
+                  poly_fit_max_nm: float = PSI_FIT_MAX_NM, figures: bool = True,
                   wall_options: dict[str, Any] | None = None):
     """Forces pipeline + its files; returns (ForceBalance, summary dict)."""
     from endoforce import balance as bal
     from endoforce import plots
-    from endoforce.profile import PsiPolynomialShape, fit_psi_polynomial, mean_profile_from_files
+    from endoforce.profile import mean_profile_from_files, psi_polynomial_shape
     from endoforce.shape import GaussianShape
 
     mean = None
@@ -120,10 +109,7 @@ def _forces_stage(params: Params, out: Path, wall: str, profiles: list[Path] | N
     shape = GaussianShape.from_params(params)
     membrane_shape = None
     if fm_source == "polynomial":
-        rr = mean.r_nm if mean is not None else np.linspace(0, poly_fit_max_nm, 200)
-        ww = (mean.w_nm - mean.B_nm) if mean is not None else shape(rr)
-        poly = fit_psi_polynomial(rr, ww, r_fit_max_nm=poly_fit_max_nm)
-        membrane_shape = PsiPolynomialShape(poly, shape, float(ww[0]))
+        membrane_shape = psi_polynomial_shape(shape, mean, poly_fit_max_nm)
     console.log(f"forces: {wall} wall, f_M form {membrane_form}, f_M from {fm_source}")
     t0 = time.perf_counter()
     result = bal.compute_forces(params, shape=shape, wall=wall, membrane_form=membrane_form,
@@ -135,11 +121,11 @@ def _forces_stage(params: Params, out: Path, wall: str, profiles: list[Path] | N
     if mean is not None:
         summary["profiles"] = [str(p) for p in profiles]
         summary["selection"] = selection or "all"
-    _write_json(out / "summary.json", summary)
+    write_json_atomic(out / "summary.json", summary)
     console.log(f"F_A = {result.F_A_pN:.0f} pN, R_W = {result.R_W_nm:.2f} nm, "
                 f"net residual {result.net_force_residual:.2e}, delta {result.delta_nm:.3f} nm")
     if figures:
-        plots.save(plots.profile_figure(shape, mean), out / "profile.png")
+        plots.save(plots.profile_figure(shape, mean, poly_fit_max_nm), out / "profile.png")
         plots.save(plots.coat_figure(result), out / "coat_force.png")
         others = []
         if wall == "continuum":
@@ -172,7 +158,7 @@ def forces(
         help="Shape for f_M and f_CGP: the Gaussian fit (exact derivatives) or the odd psi(s) "
              "polynomial (SPEC 3's alternative).")] = FMSource.gaussian,
     poly_fit_max_nm: Annotated[float, typer.Option(
-        help="Fit range of the psi(s) polynomial, nm.")] = 46.0,
+        help="Fit range of the psi(s) polynomial, nm.")] = PSI_FIT_MAX_NM,
     set_: SetOpt = None,
     params_file: ParamsFileOpt = None,
 ) -> None:
@@ -200,8 +186,7 @@ def _growth_stage(params: Params, out: Path, profile: str, stop_kwargs: dict[str
     t0 = time.perf_counter()
     f_target = r_nm = None
     if target:
-        balance, _ = _forces_stage(params, out, "continuum", None, None, None, "full",
-                                   "gaussian", 46.0, figures=False)
+        balance, _ = _forces_stage(params, out, "continuum", figures=False)
         f_target, r_nm = balance.f_A_mpa, balance.r_nm
     overrides = {k: v for k, v in (("h_face_nm", h_face_nm), ("order", order)) if v is not None}
     options = GrowthOptions(linear=linear, **overrides)
@@ -279,7 +264,7 @@ def _merge_summary(out: Path, extra: dict[str, Any]) -> dict[str, Any]:
     path = out / "summary.json"
     summary = json.loads(path.read_text()) if path.exists() else {}
     summary.update(extra)
-    _write_json(path, summary)
+    write_json_atomic(path, summary)
     return summary
 
 
@@ -306,8 +291,7 @@ def invert_cmd(
     """
     params = _run_guarded(load_params, set_, params_file)
     t0 = time.perf_counter()
-    balance, _ = _run_guarded(_forces_stage, params, out, wall.value, None, None, None, "full",
-                              "gaussian", 46.0, figures=False)
+    balance, _ = _run_guarded(_forces_stage, params, out, wall.value, figures=False)
     result, extra = _run_guarded(_inversion_stage, balance, params, out, method.value, linear,
                                  h_face_nm)
     extra["wall_time_s"] = time.perf_counter() - t0
@@ -353,8 +337,7 @@ def run(
 
     params = _run_guarded(load_params, set_, params_file)
     t0 = time.perf_counter()
-    balance, _ = _run_guarded(_forces_stage, params, out, wall.value, None, None, None, "full",
-                              "gaussian", 46.0)
+    balance, _ = _run_guarded(_forces_stage, params, out, wall.value)
     t_forces = time.perf_counter() - t0
     _merge_summary(out, {"estimates": all_estimates(balance.F_A_pN)})
     if linear_fit:
@@ -372,16 +355,14 @@ def run(
     t1 = time.perf_counter()
     figures = sorted(out.glob("*.png"))
     if bands is not None:
-        from endoforce.study import load_bands
-
-        summary["uncertainty_bands"] = _run_guarded(_band_rows, load_bands, bands)
+        summary["uncertainty_bands"] = _run_guarded(_band_rows, bands)
         summary["uncertainty_bands_source"] = str(bands)
         figures += sorted((bands / "plots").glob("*band*.png"))
     summary["inversion_wall_time_s"] = summary.get("wall_time_s")
     summary["wall_time_s"] = time.perf_counter() - t0
     write_report(summary, figures, out / "report.html")
     summary["timing_s"]["report"] = time.perf_counter() - t1
-    _write_json(out / "summary.json", summary)
+    write_json_atomic(out / "summary.json", summary)
     console.print(f"[green]F_A = {balance.F_A_pN:.0f} pN, R_W = {balance.R_W_nm:.1f} nm, "
                   f"E_A = {result.E_A:.3f}, hole radius {result.hole_radius_nm:.1f} nm "
                   f"(on the membrane {result.hole_radius_spatial_nm:.1f} nm)[/]; "
@@ -403,8 +384,10 @@ def _fitted_network_figure(result, params: Params, out: Path, h_face_nm: float |
     save(growth_figure(state), out / "growth_fig5.png")
 
 
-def _band_rows(load_bands, folder: Path) -> dict[str, str]:
+def _band_rows(folder: Path) -> dict[str, str]:
     """Report rows 'median [5%, 95%] unit' from a bootstrap study's bands."""
+    from endoforce.study import load_bands
+
     if not (folder / "bands.json").exists():
         raise UserError(f"--bands {folder}: no bands.json (run a bootstrap study there first)")
     rows = {}

@@ -18,13 +18,13 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from endoforce.balance import ForceBalance  # noqa: E402
 from endoforce.membrane import coat_force  # noqa: E402
-from endoforce.params import CGP_VARIANTS, Params  # noqa: E402
-from endoforce.profile import MeanProfile, fit_psi_polynomial  # noqa: E402
+from endoforce.params import CGP_VARIANTS  # noqa: E402
+from endoforce.profile import PSI_FIT_MAX_NM, MeanProfile, psi_polynomial_shape  # noqa: E402
 from endoforce.shape import GaussianShape  # noqa: E402
 
 
 def profile_figure(shape: GaussianShape, mean: MeanProfile | None = None,
-                   r_fit_max_nm: float = 46.0) -> Figure:
+                   r_fit_max_nm: float = PSI_FIT_MAX_NM) -> Figure:
     """Mean profile, its Gaussian fit and the psi(s) polynomial back-transform (Fig. 2c)."""
     fig, ax = plt.subplots(figsize=(5.5, 3.6), constrained_layout=True)
     r = np.linspace(0, 80, 400)
@@ -34,11 +34,9 @@ def profile_figure(shape: GaussianShape, mean: MeanProfile | None = None,
         ax.plot(mean.r_nm, mean.w_nm - mean.B_nm, "k", lw=2, label="mean profile (B removed)")
     ax.plot(r, shape(r), "C0--", lw=1.5,
             label=f"Gaussian A={shape.A_nm:.2f} nm, beta={shape.beta_per_nm2:.2e} nm$^{{-2}}$")
-    rr = mean.r_nm if mean is not None else r[r <= r_fit_max_nm]
-    ww = (mean.w_nm - mean.B_nm) if mean is not None else shape(rr)
-    poly = fit_psi_polynomial(rr, ww, r_fit_max_nm=r_fit_max_nm)
-    _, r_b, w_b = poly.back_transform()
-    ax.plot(r_b, w_b + ww[0], "C3:", lw=1.5, label=r"odd $\psi(s)$ polynomial")
+    psi = psi_polynomial_shape(shape, mean, r_fit_max_nm)
+    _, r_b, w_b = psi.poly.back_transform()
+    ax.plot(r_b, w_b + psi.w_offset_nm, "C3:", lw=1.5, label=r"odd $\psi(s)$ polynomial")
     ax.set(xlabel="r (nm)", ylabel="w (nm)", title="Membrane profile")
     ax.legend(fontsize=7)
     return fig
@@ -98,7 +96,3 @@ def save(fig: Figure, path: str | Path, dpi: int = 150) -> Path:
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
-
-
-def default_shape(params: Params) -> GaussianShape:
-    return GaussianShape.from_params(params)

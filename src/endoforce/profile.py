@@ -47,6 +47,8 @@ CLEAR_DEPTH_FACTOR = 4.0
 MAX_BACKTRACK_FRACTION = 0.2
 #: Odd powers of the psi(s) polynomial (SPEC section 2 step 5: k = 1, 3, .., 11).
 PSI_POWERS = (1, 3, 5, 7, 9, 11)
+#: Default fit range of the psi(s) polynomial: the end of the traced data (SPEC section 2).
+PSI_FIT_MAX_NM = 46.0
 
 
 class ProfileError(ValueError):
@@ -517,3 +519,16 @@ class PsiPolynomialShape:
         else:
             raise ValueError("PsiPolynomialShape provides derivatives of order 0..2")
         return out
+
+
+def psi_polynomial_shape(shape: GaussianShape, mean: MeanProfile | None = None,
+                         r_fit_max_nm: float = PSI_FIT_MAX_NM) -> PsiPolynomialShape:
+    """The psi(s) polynomial fitted to the mean profile (B removed), or to ``shape`` sampled on
+    0..r_fit_max when there is no traced data, as a Shape with ``shape`` beyond its range."""
+    if mean is not None:
+        r, w = mean.r_nm, mean.w_nm - mean.B_nm
+    else:
+        r = np.linspace(0.0, r_fit_max_nm, 200)
+        w = shape(r)
+    poly = fit_psi_polynomial(r, w, r_fit_max_nm=r_fit_max_nm)
+    return PsiPolynomialShape(poly, shape, float(w[0]))
