@@ -15,6 +15,7 @@ from typing import Any, Literal
 import numpy as np
 from scipy.integrate import trapezoid
 
+from endoforce.disk import relative_net_force
 from endoforce.membrane import H_STENCIL_NM, MembraneForm, Shape, coat_force, helfrich_force
 from endoforce.params import Params
 from endoforce.shape import GaussianShape
@@ -120,10 +121,8 @@ def balance_numbers(r_nm: np.ndarray, f_A_mpa: np.ndarray) -> BalanceNumbers:
     """R_W, F_A, the net-force residual int 2 pi r f_A / int |2 pi r f_A| and the peak pull."""
     R_W = first_pull_to_push_crossing(r_nm, f_A_mpa)
     F_A = abs(_integral_to(r_nm, f_A_mpa, R_W))
-    y = 2 * np.pi * r_nm * f_A_mpa
-    total_abs = trapezoid(np.abs(y), r_nm)
-    residual = float(trapezoid(y, r_nm) / total_abs) if total_abs > 0 else 0.0
-    return BalanceNumbers(R_W_nm=R_W, F_A_pN=F_A, net_force_residual=residual,
+    return BalanceNumbers(R_W_nm=R_W, F_A_pN=F_A,
+                          net_force_residual=relative_net_force(r_nm, f_A_mpa),
                           peak_pull_mpa=float(-np.min(f_A_mpa)))
 
 

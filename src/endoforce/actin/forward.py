@@ -77,6 +77,7 @@ from endoforce.actin.material import (
 )
 from endoforce.actin.mesh import hemisphere_mesh
 from endoforce.actin.profiles import TANH_ETA_PER_NM, TANH_R0_NM, tanh_growth
+from endoforce.disk import relative_net_force
 from endoforce.params import Params
 
 Profile = Callable[[np.ndarray], np.ndarray]
@@ -607,10 +608,9 @@ class GrowthModel:
         f_ref_grid[r_grid > self.face_length_nm] = 0.0
         net = float(coef @ self._face_ones)
         gross = float(np.trapezoid(2 * np.pi * R * np.abs(f_ref), R)) or 1.0
-        net_sp = float(np.trapezoid(2 * np.pi * x * f_sp, x))
-        gross_sp = float(np.trapezoid(2 * np.pi * x * np.abs(f_sp), x)) or 1.0
         return dict(f_grid=f_grid, f_ref_grid=f_ref_grid, x=x, f_sp=f_sp, f_ref=f_ref,
-                    peak=float(np.max(-f_sp)), net=net / gross, net_sp=net_sp / gross_sp)
+                    peak=float(np.max(-f_sp)), net=net / gross,
+                    net_sp=relative_net_force(x, f_sp))
 
     def _spatial_derivative(self, result: GrowthResult, dgf: ngs.GridFunction,
                             dreact: np.ndarray) -> np.ndarray:

@@ -24,9 +24,9 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.fft import fht, fhtoffset
-from scipy.integrate import trapezoid
 from scipy.special import ellipe, ellipk, i0e
 
+from endoforce.disk import relative_net_force
 from endoforce.params import Params
 
 #: FFTLog grid: decades either side of the input's outer radius, and points (measured, see module
@@ -97,12 +97,7 @@ def lgt_height(r_nm: np.ndarray, f_mpa: np.ndarray, params: Params) -> np.ndarra
 
 def net_force_fraction(r_nm: np.ndarray, f_mpa: np.ndarray) -> float:
     """|integral 2 pi r f dr| / integral 2 pi r |f| dr (0 for a force-free input)."""
-    r_nm = np.asarray(r_nm, dtype=float)
-    f_mpa = np.asarray(f_mpa, dtype=float)
-    total = trapezoid(2.0 * np.pi * r_nm * np.abs(f_mpa), r_nm)
-    if total == 0:
-        return 0.0
-    return float(abs(trapezoid(2.0 * np.pi * r_nm * f_mpa, r_nm)) / total)
+    return abs(relative_net_force(np.asarray(r_nm, float), np.asarray(f_mpa, float)))
 
 
 @dataclass(frozen=True)

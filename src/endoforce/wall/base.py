@@ -6,7 +6,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.integrate import trapezoid
+
+from endoforce.disk import disk_force_pn
 
 
 @dataclass(frozen=True)
@@ -33,11 +34,6 @@ class WallResult:
     balance_residual: float
     model: str
     info: dict[str, Any] = field(default_factory=dict)
-
-
-def disk_force_pn(r_nm: np.ndarray, f_mpa: np.ndarray) -> float:
-    """integral_0^R 2 pi r f dr on a grid (trapezoid), pN."""
-    return float(trapezoid(2.0 * np.pi * r_nm * f_mpa, r_nm))
 
 
 def turgor_balance_residual(r_nm: np.ndarray, f_W_mpa: np.ndarray, P0_mpa: float) -> float:
