@@ -9,8 +9,10 @@ from pathlib import Path
 import numpy as np
 
 from endoforce.actin.forward import GrowthResult
+from endoforce.actin.profiles import GROWTH_PROFILE_COLUMNS, write_growth_profile_csv
 
-GROWTH_PROFILE_COLUMNS = ("r_nm", "g", "f_target_mpa", "f_sim_mpa")
+__all__ = ["GROWTH_PROFILE_COLUMNS", "read_growth_profile", "run_growth",
+           "write_growth_outputs"]
 
 
 def read_growth_profile(path: str | Path) -> Callable[[np.ndarray], np.ndarray]:
@@ -48,12 +50,9 @@ def write_growth_outputs(result: GrowthResult, g: Callable[[np.ndarray], np.ndar
     target = np.full_like(r, np.nan) if f_target_mpa is None else np.asarray(f_target_mpa)
     if target.shape != r.shape:
         raise ValueError(f"f_target_mpa has shape {target.shape}, r_nm has {r.shape}")
-    csv_path = out / "growth_profile.csv"
-    with open(csv_path, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(GROWTH_PROFILE_COLUMNS)
-        for row in zip(r, np.asarray(g(r), dtype=float), target, result.f_sim_mpa, strict=True):
-            w.writerow([f"{v:.10g}" for v in row])
+    csv_path = write_growth_profile_csv(out / "growth_profile.csv", r,
+                                        np.asarray(g(r), dtype=float), target,
+                                        result.f_sim_mpa)
     paths = {"growth_profile.csv": csv_path}
     if figure:
         from endoforce.actin.figures import growth_figure

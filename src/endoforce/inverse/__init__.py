@@ -7,7 +7,6 @@ Main entry points: :func:`lgt_height`, :func:`growth_from_force`, :func:`fit_err
 
 from __future__ import annotations
 
-import csv
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -16,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from endoforce.actin.profiles import write_growth_profile_csv
 from endoforce.inverse.forward import (
     ForwardEval,
     ForwardFailure,
@@ -268,13 +268,8 @@ def write_inversion_outputs(result: InversionResult, out_dir: str | Path) -> lis
     """Write growth_profile.csv (SPEC section 10) and the figures; return the paths written."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    csv_path = out / "growth_profile.csv"
-    with open(csv_path, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["r_nm", "g", "f_target_mpa", "f_sim_mpa"])
-        for row in zip(result.r_nm, result.g, result.f_target_mpa, result.f_sim_mpa,
-                       strict=True):
-            w.writerow([f"{v:.10g}" for v in row])
+    csv_path = write_growth_profile_csv(out / "growth_profile.csv", result.r_nm, result.g,
+                                        result.f_target_mpa, result.f_sim_mpa)
     from endoforce.inverse.figures import plot_force_fit, plot_growth_profile
 
     paths = [csv_path]
