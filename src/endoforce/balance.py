@@ -29,9 +29,10 @@ WallModel = Literal["continuum", "spring"]
 GRID_STEP_NM = 0.1
 
 
-def forces_grid(R_A_nm: float, step_nm: float = GRID_STEP_NM) -> np.ndarray:
-    """Uniform radial grid 0 .. R_A (inclusive)."""
-    n = max(int(round(R_A_nm / step_nm)), 10)
+def forces_grid(R_A_nm: float, step_nm: float = GRID_STEP_NM,
+                min_intervals: int = 10) -> np.ndarray:
+    """Uniform radial grid 0 .. R_A (inclusive), steps of about ``step_nm``."""
+    n = max(int(round(R_A_nm / step_nm)), min_intervals)
     return np.linspace(0.0, R_A_nm, n + 1)
 
 

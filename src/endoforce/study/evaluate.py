@@ -117,8 +117,9 @@ def run_inversion(forces: Any, options: dict[str, Any]) -> Any:
 
 def curve_grid(R_A_nm: float) -> np.ndarray:
     """The radial grid of stored curves: 0 .. R_A in CURVE_STEP_NM steps."""
-    n = max(int(round(R_A_nm / CURVE_STEP_NM)), 2)
-    return np.linspace(0.0, R_A_nm, n + 1)
+    from endoforce.balance import forces_grid
+
+    return forces_grid(R_A_nm, CURVE_STEP_NM, min_intervals=2)
 
 
 def selected_halves(profiles: str, selection: str | None) -> list[Any]:
@@ -132,7 +133,6 @@ def shape_from_halves(profiles: str | None, selection: str | None,
                       indices: tuple[int, ...]) -> Any:
     """Gaussian fit of the mean of the halves ``indices`` (with repeats: a bootstrap sample)."""
     from endoforce import profile
-    from endoforce.shape import GaussianShape
 
     if profiles is None:
         raise ValueError("resampling halves needs a profiles file")
@@ -140,7 +140,7 @@ def shape_from_halves(profiles: str | None, selection: str | None,
     sides = Counter(h.profile_id for h in halves)
     drawn = [halves[i] for i in indices]
     fit = profile.mean_from_halves(drawn, depth_weights=[1.0 / sides[h.profile_id] for h in drawn])
-    return GaussianShape(float(fit.A_nm), float(fit.beta_per_nm2))
+    return fit.shape
 
 
 def _numbers(d: dict[str, Any]) -> dict[str, float]:
