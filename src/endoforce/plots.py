@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -90,9 +91,9 @@ def forces_figure(balance: ForceBalance,
     return fig
 
 
-def save(fig: Figure, path: str | Path, dpi: int = 150) -> Path:
+def save(fig: Figure, path: str | Path, dpi: int = 150, **savefig_kwargs: Any) -> Path:
     """Write ``fig`` as PNG and close it."""
     path = Path(path)
-    fig.savefig(path, dpi=dpi)
+    fig.savefig(path, dpi=dpi, **savefig_kwargs)
     plt.close(fig)
     return path

@@ -56,14 +56,9 @@ def write_growth_outputs(result: GrowthResult, g: Callable[[np.ndarray], np.ndar
     paths = {"growth_profile.csv": csv_path}
     if figure:
         from endoforce.actin.figures import growth_figure
+        from endoforce.plots import save
 
-        fig = growth_figure(result)
-        png = out / "growth_fig5.png"
-        fig.savefig(png, dpi=150)
-        import matplotlib.pyplot as plt
-
-        plt.close(fig)
-        paths["growth_fig5.png"] = png
+        paths["growth_fig5.png"] = save(growth_figure(result), out / "growth_fig5.png")
     return paths
 
 

@@ -271,14 +271,10 @@ def write_inversion_outputs(result: InversionResult, out_dir: str | Path) -> lis
     csv_path = write_growth_profile_csv(out / "growth_profile.csv", result.r_nm, result.g,
                                         result.f_target_mpa, result.f_sim_mpa)
     from endoforce.inverse.figures import plot_force_fit, plot_growth_profile
+    from endoforce.plots import save
 
     paths = [csv_path]
     for name, fn in (("growth_profile.png", plot_growth_profile),
                      ("growth_force_fit.png", plot_force_fit)):
-        fig = fn(result)
-        fig.savefig(out / name, dpi=150, bbox_inches="tight")
-        import matplotlib.pyplot as plt
-
-        plt.close(fig)
-        paths.append(out / name)
+        paths.append(save(fn(result), out / name, bbox_inches="tight"))
     return paths
