@@ -111,11 +111,16 @@ def surface_divergence(shape: Shape, r_nm: np.ndarray, phi_r: np.ndarray,
     return out
 
 
+def _stencil(fn, r: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """fn(r), dfn/dr and d2fn/dr2 by fourth-order central differences of an even fn(r)."""
+    m2, m1, c, p1, p2 = (fn(r + k * h) for k in (-2, -1, 0, 1, 2))
+    return c, (m2 - 8 * m1 + 8 * p1 - p2) / (12 * h), \
+        (-m2 + 16 * m1 - 30 * c + 16 * p1 - p2) / (12 * h * h)
+
+
 def _H_derivatives(shape: Shape, r: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
     """dH/dr and d2H/dr2 by fourth-order central differences of the exact, even H(r)."""
-    Hm2, Hm1, H0, Hp1, Hp2 = (mean_curvature(shape, r + k * h) for k in (-2, -1, 0, 1, 2))
-    H_r = (Hm2 - 8 * Hm1 + 8 * Hp1 - Hp2) / (12 * h)
-    H_rr = (-Hm2 + 16 * Hm1 - 30 * H0 + 16 * Hp1 - Hp2) / (12 * h * h)
+    _, H_r, H_rr = _stencil(lambda x: mean_curvature(shape, x), r, h)
     return H_r, H_rr
 
 
@@ -157,11 +162,9 @@ def _small_slope_force(shape: Shape, r: np.ndarray, kappa: float, sigma: float,
         ratio = np.where(x > 1e-12, w1 / np.where(x > 1e-12, x, 1.0), w2)
         return w2 + ratio
 
-    L = [lap_w(r + k * h) for k in (-2, -1, 0, 1, 2)]
-    L_r = (L[0] - 8 * L[1] + 8 * L[3] - L[4]) / (12 * h)
-    L_rr = (-L[0] + 16 * L[1] - 30 * L[2] + 16 * L[3] - L[4]) / (12 * h * h)
+    L, L_r, L_rr = _stencil(lap_w, r, h)
     flat_lap_L = L_rr + np.where(r > 1e-12, L_r / np.where(r > 1e-12, r, 1.0), L_rr)
-    return sigma * L[2] - 0.5 * kappa * flat_lap_L
+    return sigma * L - 0.5 * kappa * flat_lap_L
 
 
 def coat_profile(s_nm: np.ndarray, params: Params) -> tuple[np.ndarray, np.ndarray, np.ndarray,
