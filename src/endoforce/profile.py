@@ -29,6 +29,7 @@ import io
 import tomllib
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from importlib import resources
 from pathlib import Path
 
@@ -494,9 +495,11 @@ class PsiPolynomialShape:
     @property
     def valid_max_nm(self) -> float:
         """Largest r covered by the polynomial's back-transform."""
-        return float(self._tables()[1][-1])
+        return float(self._tables[1][-1])
 
+    @cached_property
     def _tables(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Back-transform s, r(s), w(s), computed once (every derivative call reads it)."""
         s, r, w = self.poly.back_transform()
         return s, r, w + self.w_offset_nm
 
@@ -505,7 +508,7 @@ class PsiPolynomialShape:
 
     def derivative(self, r_nm: np.ndarray, order: int) -> np.ndarray:
         r = np.abs(np.asarray(r_nm, float))
-        s_tab, r_tab, w_tab = self._tables()
+        s_tab, r_tab, w_tab = self._tables
         inside = r <= r_tab[-1]
         out = np.asarray(self.outside.derivative(r, order), float).copy()
         s = np.interp(r[inside], r_tab, s_tab)
