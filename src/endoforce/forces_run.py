@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from endoforce.balance import ForceBalance, forces_columns, write_columns_csv
+from endoforce.drawing import Drawer, Job, draw_now, drawing, job
 from endoforce.profile import PSI_FIT_MAX_NM, MeanProfile
 from endoforce.results import Progress, Status, quiet, worst_status, write_with_summary
 
@@ -80,8 +81,11 @@ class ForcesRun:
 
     def write(self, out_dir: str | Path, *, figures: bool = True, vtk: bool = False,
               progress: Progress = quiet) -> list[Path]:
-        """Every file of ``endoforce forces``: :meth:`write_files` and summary.json."""
-        return write_with_summary(self, out_dir, figures=figures, vtk=vtk, progress=progress)
+        """Every file of ``endoforce forces``: :meth:`write_files` and summary.json; the
+        figures are drawn by two background processes while the rest is written."""
+        with drawing(figures, processes=2) as drawer:
+            return write_with_summary(self, out_dir, figures=figures, vtk=vtk,
+                                      progress=progress, drawer=drawer)
 
     def columns(self) -> dict[str, Any]:
         """forces.csv's columns (docs/model.md §10): the §6 ones on a graph's r grid with the
@@ -95,43 +99,41 @@ class ForcesRun:
         return cols
 
     def write_files(self, out_dir: str | Path, *, figures: bool = True, vtk: bool = False,
-                    progress: Progress = quiet) -> list[Path]:
+                    progress: Progress = quiet, drawer: Drawer | None = None) -> list[Path]:
         """forces.csv; with ``figures`` profile.png, coat_force.png, forces.png (graphs) or
-        meridian_profile.png and forces_along_s.png (any depth), and membrane_force.png; with
-        ``vtk`` the wall's ParaView files (:meth:`write_vtk`)."""
+        meridian_profile.png and forces_along_s.png (any depth), and membrane_force.png (by
+        ``drawer``, possibly in the background: see :mod:`endoforce.drawing`; None draws them
+        here); with ``vtk`` the wall's ParaView files (:meth:`write_vtk`)."""
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         paths = [write_columns_csv(self.columns(), out / "forces.csv")]
-        if figures:  # matplotlib only when drawing
-            paths += self._figures(out)
+        if figures:
+            paths += draw_now(self.figure_jobs(out), drawer)
         if vtk:
             paths += self.write_vtk(out, progress=progress)
         return paths
 
-    def _figures(self, out: Path) -> list[Path]:
-        from endoforce import plots
-        from endoforce.meridian import figures as deep
-
-        paths = []
+    def figure_jobs(self, out: Path) -> list[Job]:
+        """The stage's figures as drawing jobs (matplotlib is imported only to draw them)."""
+        plots, deep = "endoforce.plots", "endoforce.meridian.figures"
+        jobs = []
         if self.balance is not None:
-            shape = self.balance.shape
+            b = self.balance
             others = [("$f_A$ spring bed", self.spring)] if self.spring is not None else []
-            paths += [
-                plots.save(plots.profile_figure(shape, self.mean_profile, self.poly_fit_max_nm),
-                           out / "profile.png"),
-                plots.save(plots.coat_figure(self.balance), out / "coat_force.png"),
-                plots.save(plots.forces_figure(self.balance, others), out / "forces.png"),
-            ]
+            jobs += [job(f"{plots}:profile_figure", b.shape, self.mean_profile,
+                         self.poly_fit_max_nm, path=out / "profile.png"),
+                     job(f"{plots}:coat_figure", b, path=out / "coat_force.png"),
+                     job(f"{plots}:forces_figure", b, others, path=out / "forces.png")]
         else:
             if self.any_depth.mean is not None:
-                paths.append(plots.save(deep.meridian_fit_figure(self.any_depth.mean),
-                                        out / "meridian_profile.png"))
-            paths.append(plots.save(deep.forces_along_s_figure(self.any_depth.balance),
-                                    out / "forces_along_s.png"))
+                jobs.append(job(f"{deep}:meridian_fit_figure", self.any_depth.mean,
+                                path=out / "meridian_profile.png"))
+            jobs.append(job(f"{deep}:forces_along_s_figure", self.any_depth.balance,
+                            path=out / "forces_along_s.png"))
         if self.any_depth is not None:
-            paths.append(plots.save(deep.membrane_force_figure(self.any_depth.balance),
-                                    out / "membrane_force.png"))
-        return paths
+            jobs.append(job(f"{deep}:membrane_force_figure", self.any_depth.balance,
+                            path=out / "membrane_force.png"))
+        return jobs
 
     def write_vtk(self, out_dir: str | Path, *, progress: Progress = quiet) -> list[Path]:
         """wall_membrane.vtu and wall_cell_wall.vtu: displacement and stress of both bodies of

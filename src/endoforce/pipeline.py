@@ -9,10 +9,12 @@ single stages (``endoforce forces``, ``growth``, ``invert``) are in :mod:`endofo
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from endoforce.drawing import Drawer, drawing
 from endoforce.jsonio import write_json_atomic
 from endoforce.params import Params
 from endoforce.results import Progress, Status, quiet, worst_status
@@ -127,7 +129,10 @@ def run(params: Params | None = None, *, out_dir: str | Path | None = None,
     ----------
     params : model parameters (default the baseline).
     out_dir : folder for the files (created); None computes without writing.
-    growth_options : FE options of the growth model (mesh size on the face, order, ...).
+    growth_options : FE options of the growth model (mesh size on the face, order, ...);
+        default the model's, solved serially (``GrowthOptions(threads=1)``): the figures are
+        drawn beside it on the second core, and NGSolve's TaskManager bought ~8% of wall time
+        for twice the CPU on two cores (benchmarks/RESULTS.md).
     linear_fit : also run the paper's linear-strain fit (under a second).
     figures : with ``out_dir``, draw the PNG figures (off: the CSVs, summary.json and a
         report.html of tables only; the spring-bed comparison balance is then not solved).
@@ -141,8 +146,8 @@ def run(params: Params | None = None, *, out_dir: str | Path | None = None,
     -------
     RunResult
     """
-    from endoforce.estimates import all_estimates
-    from endoforce.inverse import InversionOptions, invert, write_inversion_outputs
+    from endoforce.actin.options import GrowthOptions
+    from endoforce.inverse import InversionOptions
 
     t0 = time.perf_counter()
     params = Params() if params is None else params
@@ -163,32 +168,53 @@ def run(params: Params | None = None, *, out_dir: str | Path | None = None,
             result._write_summary_and_report(out, figures=figures)
         return result
 
+    # figures are drawn in the background while the next stage computes (endoforce.drawing)
+    with drawing(figures and out is not None) as drawer:
+        return _run_stages(params, out, method=method, wall=wall,
+                           options=InversionOptions(growth=growth_options
+                                                    or GrowthOptions(threads=1)),
+                           linear_fit=linear_fit, figures=figures, vtk=vtk, drawer=drawer,
+                           timed=timed, finished=finished, progress=progress,
+                           bands=(band_rows, None if bands is None else str(bands)))
+
+
+def _run_stages(params: Params, out: Path | None, *, method: str, wall: str, options: Any,
+                linear_fit: bool, figures: bool, vtk: bool, drawer: Drawer | None,
+                timed: Callable[..., Any], finished: Callable[..., RunResult],
+                progress: Progress, bands: tuple[dict[str, str] | None, str | None]
+                ) -> RunResult:
+    """The stages of :func:`run`, each writing its files (figures by ``drawer``) at once."""
+    from endoforce.estimates import all_estimates
+    from endoforce.inverse import invert, write_inversion_outputs
+
     stage = timed("forces", forces, params, wall=wall, figures=figures and out is not None,
                   progress=progress)
     if out is not None:
-        timed("forces", stage.write_files, out, figures=figures)
+        timed("forces", stage.write_files, out, figures=figures, drawer=drawer)
         if vtk:
             timed("vtk", stage.write_vtk, out, progress=progress)
     result = finished(RunResult(forces=stage, estimates=all_estimates(stage.balance.F_A_pN),
-                                bands=band_rows,
-                                bands_source=None if bands is None else str(bands)))
-    options = InversionOptions() if growth_options is None else InversionOptions(
-        growth=growth_options)
+                                bands=bands[0], bands_source=bands[1]))
     b = stage.balance
     if linear_fit:
         progress("linear-strain fit (the paper's method, normalised forces)")
         fit = timed("linear_fit", invert, b.r_nm, b.f_A_mpa, params, method="paper",
                     linear=True, options=options, progress=progress)
         if out is not None and figures:
-            timed("linear_fit", write_inversion_outputs, fit, out, csv=False, prefix="linear_")
+            timed("linear_fit", write_inversion_outputs, fit, out, csv=False, prefix="linear_",
+                  drawer=drawer)
         result = finished(replace(result, linear_fit=fit))
     progress(f"full-magnitude fit: method {method}, mu_A = {params.mu_A:g} MPa")
     fit = timed("inversion", invert, b.r_nm, b.f_A_mpa, params, method=method, linear=False,
                 options=options, progress=progress)
     if out is not None:
-        timed("report", write_inversion_outputs, fit, out, figures=figures)
+        if drawer is not None:  # nothing left to compute: the last figures side by side
+            drawer.processes = 2
+        timed("report", write_inversion_outputs, fit, out, figures=figures, drawer=drawer)
         if vtk:
             timed("vtk", _write_regrown_vtk, fit, params, options, out, progress)
+        if drawer is not None:  # report.html embeds every figure
+            timed("report", drawer.wait)
     return finished(replace(result, inversion=fit))
 
 

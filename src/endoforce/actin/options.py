@@ -42,7 +42,7 @@ class GrowthOptions:
     order: int = 3
     curve_order: int | None = None  # None: same as order
     linear: bool = False
-    newton_rtol: float = 1e-10  # |r_free| / (mu_A 2 pi R_A h_face)
+    newton_rtol: float = 1e-8  # |r_free| / (mu_A 2 pi R_A h_face); table: benchmarks/RESULTS.md
     newton_utol_nm: float = 1e-10  # stagnation: max |du| below this counts as converged
     max_newton: int = 12
     line_search_halvings: int = 8
