@@ -10,6 +10,7 @@ does not know an option (the old sources have no ``--no-figures``) shows "n/a".
 
 Run: .venv/bin/python benchmarks/bench_startup.py --pythonpath /tmp/base11/src \
          --pythonpath src [--repeats 5] [--cases help,forces,forces-nofig,growth,growth-nofig]
+(``--cases run`` times the whole ``endoforce run``; the median is printed beside the minimum.)
 """
 
 from __future__ import annotations
@@ -31,6 +32,8 @@ CASES = {
     "forces-nofig": ["forces", "--no-figures", "--out", "OUT"],
     "growth": ["growth", "--out", "OUT"],
     "growth-nofig": ["growth", "--no-figures", "--out", "OUT"],
+    "run": ["run", "--out", "OUT"],
+    "run-nofig": ["run", "--no-figures", "--out", "OUT"],
 }
 DEFAULT_CASES = "help,forces,forces-nofig,growth,growth-nofig"
 
@@ -74,15 +77,17 @@ def main() -> None:
                     times.setdefault((case, tree), []).append(got)
     load = os.getloadavg()
     print(f"# {os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} "
-          f"after the runs; min of {opts.repeats} repeats, seconds (wall / CPU)")
+          f"after the runs; min of {opts.repeats} repeats, seconds (wall / CPU; median wall)")
     print("| case | " + " | ".join(opts.pythonpath) + " |")
     print("|---|" + "---|" * len(opts.pythonpath))
     for case in cases:
         cells = []
         for tree in opts.pythonpath:
             got = times.get((case, tree))
+            walls = sorted(w for w, _ in got or [])
             cells.append("n/a" if not got else
-                         f"{min(w for w, _ in got):.2f} / {min(c for _, c in got):.2f}")
+                         f"{walls[0]:.2f} / {min(c for _, c in got):.2f}; "
+                         f"{walls[len(walls) // 2]:.2f}")
         print(f"| `{' '.join(CASES[case]).replace(' --out OUT', '')}` | " + " | ".join(cells)
               + " |")
 

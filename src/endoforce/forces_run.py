@@ -7,8 +7,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from endoforce.background import Job, Worker, background, draw_now, job
 from endoforce.balance import ForceBalance, forces_columns, write_columns_csv
-from endoforce.drawing import Drawer, Job, draw_now, drawing, job
 from endoforce.profile import PSI_FIT_MAX_NM, MeanProfile
 from endoforce.results import Progress, Status, quiet, worst_status, write_with_summary
 
@@ -83,9 +83,9 @@ class ForcesRun:
               progress: Progress = quiet) -> list[Path]:
         """Every file of ``endoforce forces``: :meth:`write_files` and summary.json; the
         figures are drawn by two background processes while the rest is written."""
-        with drawing(figures, processes=2) as drawer:
+        with background(figures, processes=2) as worker:
             return write_with_summary(self, out_dir, figures=figures, vtk=vtk,
-                                      progress=progress, drawer=drawer)
+                                      progress=progress, worker=worker)
 
     def columns(self) -> dict[str, Any]:
         """forces.csv's columns (docs/model.md §10): the §6 ones on a graph's r grid with the
@@ -99,16 +99,16 @@ class ForcesRun:
         return cols
 
     def write_files(self, out_dir: str | Path, *, figures: bool = True, vtk: bool = False,
-                    progress: Progress = quiet, drawer: Drawer | None = None) -> list[Path]:
+                    progress: Progress = quiet, worker: Worker | None = None) -> list[Path]:
         """forces.csv; with ``figures`` profile.png, coat_force.png, forces.png (graphs) or
         meridian_profile.png and forces_along_s.png (any depth), and membrane_force.png (by
-        ``drawer``, possibly in the background: see :mod:`endoforce.drawing`; None draws them
+        ``worker``, possibly in the background: see :mod:`endoforce.background`; None draws them
         here); with ``vtk`` the wall's ParaView files (:meth:`write_vtk`)."""
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         paths = [write_columns_csv(self.columns(), out / "forces.csv")]
         if figures:
-            paths += draw_now(self.figure_jobs(out), drawer)
+            paths += draw_now(self.figure_jobs(out), worker)
         if vtk:
             paths += self.write_vtk(out, progress=progress)
         return paths

@@ -8,13 +8,14 @@ single stages (``endoforce forces``, ``growth``, ``invert``) are in :mod:`endofo
 
 from __future__ import annotations
 
+import contextlib
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from endoforce.drawing import Drawer, drawing
+from endoforce.background import Worker, background
 from endoforce.jsonio import write_json_atomic
 from endoforce.params import Params
 from endoforce.results import Progress, Status, quiet, worst_status
@@ -155,12 +156,6 @@ def run(params: Params | None = None, *, out_dir: str | Path | None = None,
     out = None if out_dir is None else Path(out_dir)
     timing: dict[str, float] = {}
 
-    def timed(name: str, fn: Any, *args: Any, **kwargs: Any) -> Any:
-        start = time.perf_counter()
-        value = fn(*args, **kwargs)
-        timing[name] = timing.get(name, 0.0) + time.perf_counter() - start
-        return value
-
     def finished(result: RunResult) -> RunResult:
         """``result`` with the time so far, written to ``out`` (summary.json, the report)."""
         result = replace(result, timing_s=dict(timing), elapsed_s=time.perf_counter() - t0)
@@ -168,53 +163,86 @@ def run(params: Params | None = None, *, out_dir: str | Path | None = None,
             result._write_summary_and_report(out, figures=figures)
         return result
 
-    # figures are drawn in the background while the next stage computes (endoforce.drawing)
-    with drawing(figures and out is not None) as drawer:
+    # the figures and the linear fit go to a background process while the full fit computes
+    # (endoforce.background); inline where there is none
+    with background(linear_fit or (figures and out is not None)) as worker:
         return _run_stages(params, out, method=method, wall=wall,
                            options=InversionOptions(growth=growth_options
                                                     or GrowthOptions(threads=1)),
-                           linear_fit=linear_fit, figures=figures, vtk=vtk, drawer=drawer,
-                           timed=timed, finished=finished, progress=progress,
+                           linear_fit=linear_fit, figures=figures, vtk=vtk, worker=worker,
+                           timing=timing, finished=finished, progress=progress,
                            bands=(band_rows, None if bands is None else str(bands)))
 
 
+def linear_fit_stage(r_nm: Any, f_A_mpa: Any, params: Params, options: Any,
+                     out: Path | None, figures: bool) -> InversionResult:
+    """The paper's linear-strain, normalised fit (its Fig. 7) and, with ``out`` and
+    ``figures``, its figures (linear_growth_*.png): one call, which :func:`run` hands to the
+    background process (no other stage waits for it)."""
+    from endoforce.inverse import invert, write_inversion_outputs
+
+    fit = invert(r_nm, f_A_mpa, params, method="paper", linear=True, options=options)
+    if out is not None and figures:
+        write_inversion_outputs(fit, out, csv=False, prefix="linear_")
+    return fit
+
+
 def _run_stages(params: Params, out: Path | None, *, method: str, wall: str, options: Any,
-                linear_fit: bool, figures: bool, vtk: bool, drawer: Drawer | None,
-                timed: Callable[..., Any], finished: Callable[..., RunResult],
+                linear_fit: bool, figures: bool, vtk: bool, worker: Worker | None,
+                timing: dict[str, float], finished: Callable[[RunResult], RunResult],
                 progress: Progress, bands: tuple[dict[str, str] | None, str | None]
                 ) -> RunResult:
-    """The stages of :func:`run`, each writing its files (figures by ``drawer``) at once."""
+    """The stages of :func:`run`, each writing its files at once; the figures and the linear
+    fit by ``worker`` (in the background, or here in turn), which exists whenever there is
+    either to do. ``timing`` gets the seconds of each stage (the linear fit's as it ran)."""
     from endoforce.estimates import all_estimates
     from endoforce.inverse import invert, write_inversion_outputs
+
+    def timed(name: str, fn: Any, *args: Any, **kwargs: Any) -> Any:
+        start = time.perf_counter()
+        value = fn(*args, **kwargs)
+        timing[name] = timing.get(name, 0.0) + time.perf_counter() - start
+        return value
 
     stage = timed("forces", forces, params, wall=wall, figures=figures and out is not None,
                   progress=progress)
     if out is not None:
-        timed("forces", stage.write_files, out, figures=figures, drawer=drawer)
+        timed("forces", stage.write_files, out, figures=figures, worker=worker)
         if vtk:
             timed("vtk", stage.write_vtk, out, progress=progress)
     result = finished(RunResult(forces=stage, estimates=all_estimates(stage.balance.F_A_pN),
                                 bands=bands[0], bands_source=bands[1]))
     b = stage.balance
+    linear = None
     if linear_fit:
-        progress("linear-strain fit (the paper's method, normalised forces)")
-        fit = timed("linear_fit", invert, b.r_nm, b.f_A_mpa, params, method="paper",
-                    linear=True, options=options, progress=progress)
-        if out is not None and figures:
-            timed("linear_fit", write_inversion_outputs, fit, out, csv=False, prefix="linear_",
-                  drawer=drawer)
-        result = finished(replace(result, linear_fit=fit))
+        beside = ", beside the full fit" if worker.calls_in_background else ""
+        progress(f"linear-strain fit (the paper's method, normalised forces){beside}")
+        linear = worker.submit("endoforce.pipeline:linear_fit_stage", b.r_nm, b.f_A_mpa,
+                               params, options, out, figures)
+
+    def with_linear(result: RunResult) -> RunResult:
+        if linear is None:
+            return result
+        fit, timing["linear_fit"] = worker.result(linear)
+        return replace(result, linear_fit=fit)
+
     progress(f"full-magnitude fit: method {method}, mu_A = {params.mu_A:g} MPa")
-    fit = timed("inversion", invert, b.r_nm, b.f_A_mpa, params, method=method, linear=False,
-                options=options, progress=progress)
+    try:
+        fit = timed("inversion", invert, b.r_nm, b.f_A_mpa, params, method=method,
+                    linear=False, options=options, progress=progress)
+    except BaseException:
+        with contextlib.suppress(Exception):  # keep what the linear fit found on disk
+            finished(with_linear(result))
+        raise
+    result = with_linear(result)
     if out is not None:
-        if drawer is not None:  # nothing left to compute: the last figures side by side
-            drawer.processes = 2
-        timed("report", write_inversion_outputs, fit, out, figures=figures, drawer=drawer)
+        if worker is not None:  # nothing left to compute: the last figures side by side
+            worker.processes = 2
+        timed("report", write_inversion_outputs, fit, out, figures=figures, worker=worker)
         if vtk:
             timed("vtk", _write_regrown_vtk, fit, params, options, out, progress)
-        if drawer is not None:  # report.html embeds every figure
-            timed("report", drawer.wait)
+        if worker is not None:  # report.html embeds every figure
+            timed("report", worker.wait)
     return finished(replace(result, inversion=fit))
 
 

@@ -174,6 +174,7 @@ class GrowthBody:
         self._sigma_cfs = tuple(cmp(cf) for cf in self._sigma_cfs)
         self._inv = None
         self._factored_at: tuple[np.ndarray, np.ndarray] | None = None
+        self._newton_end: tuple[np.ndarray, np.ndarray] | None = None
         self.residual_scale = params.mu_A * 2 * math.pi * self.face_length_nm * o.h_face_nm
         # fixed mesh tables for the plain-data snapshot (GrowthField)
         self._ip_element = np.empty(irs.ndof, dtype=int)
@@ -228,7 +229,7 @@ class GrowthBody:
 
     def factorise(self) -> bool:
         """Assemble and factorise the tangent; False if it is singular."""
-        self._factored_at = None
+        self._factored_at = self._newton_end = None
         self.tangent.Assemble()
         if self._inv is None:
             self._inv = TangentFactor(self.tangent.mat, self.free)
@@ -242,6 +243,21 @@ class GrowthBody:
         f = self._factored_at
         return (f is not None and self._inv is not None and np.array_equal(f[0], self.u_np)
                 and np.array_equal(f[1], self.q_np))
+
+    def mark_newton_end(self) -> None:
+        """Newton converged here after factorising (at its previous iterate): that tangent is
+        close to this state's, see :meth:`factorised_near_here`."""
+        if self._factored_at is not None:
+            self._newton_end = (self.u_np.copy(), self.q_np.copy())
+
+    def factorised_near_here(self) -> bool:
+        """True if the last factorisation is of the current state, or of the last Newton
+        iterate before it (:meth:`mark_newton_end`): the iterate is within Newton's last,
+        quadratically small correction of the state."""
+        f = self._newton_end
+        return self.factorised_here() or (
+            f is not None and np.array_equal(f[0], self.u_np)
+            and np.array_equal(f[1], self.q_np))
 
     def ensure_factorised(self) -> bool:
         """Factorise the tangent at the current state unless that is already done."""
@@ -257,8 +273,10 @@ class GrowthBody:
 
     def tangent_rate(self, dq: np.ndarray, refactor: bool = True) -> np.ndarray | None:
         """du/dtau = -K^-1 dr/dq dq, or None. ``refactor=False`` reuses the last factorisation
-        (Newton's, one iterate before convergence: accurate enough for a predictor)."""
-        if (refactor or self._inv is None) and not self.ensure_factorised():
+        (Newton's, one iterate before convergence: accurate enough for a predictor); so does
+        ``refactor=True`` where Newton has just converged here (:meth:`factorised_near_here`)."""
+        if (refactor or self._inv is None) and not (self.factorised_near_here()
+                                                     or self.ensure_factorised()):
             return None
         self.dq.vec.FV().NumPy()[:] = dq
         self.dresidual.Assemble()

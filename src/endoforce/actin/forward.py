@@ -118,11 +118,13 @@ class GrowthModel:
         return self._finish(march(self.body, self.recovery, path, Stop(t=1.0)), network)
 
     def sensitivity(self, result: GrowthResult, basis: list[Profile], frame: str = "spatial",
-                    with_face: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+                    with_face: bool = False, newton_tangent: bool = False
+                    ) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
         """d f_sim / d c_j at ``result``'s state (``sensitivity.traction_sensitivity``)."""
         self._check_own(result)
         self.body.load(result.state.u, result.state.q)
-        return traction_sensitivity(self.body, self.recovery, result, basis, frame, with_face)
+        return traction_sensitivity(self.body, self.recovery, result, basis, frame, with_face,
+                                    newton_tangent)
 
     def load_state(self, result: GrowthResult) -> None:
         """Put this model at ``result``'s solved state (a result of a model with the same

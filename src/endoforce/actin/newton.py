@@ -53,6 +53,8 @@ def newton(body: GrowthBody, options: GrowthOptions) -> NewtonResult:
         if not math.isfinite(rnorm):
             return failed(it)
         if rnorm <= o.newton_rtol * body.residual_scale:
+            if it > 0:
+                body.mark_newton_end()
             return NewtonResult(True, it, tuple(norms))
         if it == o.max_newton or not body.factorise():
             return failed(it)
@@ -72,5 +74,6 @@ def newton(body: GrowthBody, options: GrowthOptions) -> NewtonResult:
         energy = trial
         if alpha * step <= o.newton_utol_nm:
             norms.append(float(np.linalg.norm(body.assemble_residual()[free])))
+            body.mark_newton_end()
             return NewtonResult(True, it + 1, tuple(norms))
     return failed(o.max_newton)

@@ -54,7 +54,8 @@ def _spatial_derivative(body: GrowthBody, recovery: FaceRecovery, result: Growth
 
 
 def traction_sensitivity(body: GrowthBody, recovery: FaceRecovery, result: GrowthResult,
-                         basis: list[Profile], frame: str = "spatial", with_face: bool = False
+                         basis: list[Profile], frame: str = "spatial", with_face: bool = False,
+                         newton_tangent: bool = False
                          ) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """d f_sim(x_i)/d c_j at the converged state of ``result`` (loaded into ``body`` first).
 
@@ -67,6 +68,9 @@ def traction_sensitivity(body: GrowthBody, recovery: FaceRecovery, result: Growt
         sliding; points beyond the network edge get 0) or "reference" (d f_sim_ref_mpa / dc).
     with_face : also return d face_x_nm / dc, shape (len(face_R_nm), len(basis)); its last
         row moves the network edge x(R_A); zeros in the linear mode.
+    newton_tangent : where Newton has just converged to this state, use the tangent it last
+        factorised (at its previous iterate) instead of factorising again: derivatives good to
+        Newton's last correction, for a Gauss-Newton step (docs/growth.md "Sensitivities").
 
     Returns
     -------
@@ -77,7 +81,7 @@ def traction_sensitivity(body: GrowthBody, recovery: FaceRecovery, result: Growt
         raise ValueError(f"frame={frame!r}: use 'spatial' or 'reference'")
     with body.threads():
         body.assemble_residual()
-        if not body.ensure_factorised():
+        if not (newton_tangent and body.factorised_near_here()) and not body.ensure_factorised():
             raise GrowthConvergenceError("singular tangent at the given state", result)
         # every right-hand side at once: dr/dq (one mixed-form assembly) times the basis
         phi = np.column_stack([body.eval_profile(b, f"basis[{j}]") for j, b in enumerate(basis)])

@@ -20,11 +20,15 @@ class FEForwardModel:
     ``options`` are those of the FE model (its ``linear`` flag picks the linear-strain mode).
     Growth runs (:meth:`grow`: the paper's runs, the start and the regrowth of a fit) keep the
     deformed network for figures; the many fixed-q solves of a fit do not. Counts its FE solves
-    (``solves``) and Jacobians (``jacobians``).
+    (``solves``) and Jacobians (``jacobians``). With ``newton_tangent`` the Jacobian at a
+    state a solve has just reached reuses that solve's last tangent factorisation
+    (``GrowthModel.sensitivity``): the fit's steps are still judged by exact forward solves.
     """
 
     def __init__(self, r_nm: np.ndarray, params: Params, basis: GrowthBasis,
-                 options: GrowthOptions = GrowthOptions()) -> None:
+                 options: GrowthOptions = GrowthOptions(), newton_tangent: bool = False
+                 ) -> None:
+        self.newton_tangent = newton_tangent
         self.r_nm = np.asarray(r_nm, dtype=float)
         self.basis = basis
         self.params = params
@@ -89,7 +93,8 @@ class FEForwardModel:
         edge R = R_A (``GrowthModel.sensitivity(..., with_face=True)``)."""
         self.jacobians += 1
         try:
-            df, dx_face = self.model.sensitivity(state, self._basis_fns, with_face=True)
+            df, dx_face = self.model.sensitivity(state, self._basis_fns, with_face=True,
+                                                 newton_tangent=self.newton_tangent)
         except GrowthConvergenceError as exc:
             raise ForwardFailure(str(exc)) from exc
         return df, np.asarray(dx_face)[-1]
@@ -98,6 +103,7 @@ class FEForwardModel:
         """d f_sim / d c in the spatial frame, shape (len(r_nm), n_basis)."""
         self.jacobians += 1
         try:
-            return self.model.sensitivity(state, self._basis_fns)
+            return self.model.sensitivity(state, self._basis_fns,
+                                          newton_tangent=self.newton_tangent)
         except GrowthConvergenceError as exc:
             raise ForwardFailure(str(exc)) from exc

@@ -276,14 +276,17 @@ def _start_profile(kind: str, r_nm: np.ndarray, f_target: np.ndarray, params: Pa
 
 def default_forward_model(r_nm: np.ndarray, params: Params, *, linear: bool,
                           options: InversionOptions = InversionOptions()) -> ForwardModel:
-    """The FE growth model of ``endoforce.actin`` on grid r_nm, as a :class:`ForwardModel`."""
+    """The FE growth model of ``endoforce.actin`` on grid r_nm, as a :class:`ForwardModel`;
+    its Jacobians reuse the tangent of the solve that reached the state (``FEForwardModel``,
+    ``newton_tangent``: one factorisation fewer per Gauss-Newton iteration, the same fit)."""
     from endoforce.inverse.fe import FEForwardModel
 
     if options.growth.linear and not linear:
         raise ValueError("InversionOptions.growth.linear is True but invert(linear=False): "
                          "set the linear-strain mode with invert's linear")
     return FEForwardModel(r_nm, params, GrowthBasis.uniform(params.R_A, options.n_basis),
-                          dataclasses.replace(options.growth, linear=linear))
+                          dataclasses.replace(options.growth, linear=linear),
+                          newton_tangent=True)
 
 
 def invert(r_nm: np.ndarray, f_target_mpa: np.ndarray, params: Params,

@@ -5,13 +5,13 @@ from __future__ import annotations
 from pathlib import Path
 
 from endoforce.actin.profiles import write_growth_profile_csv
-from endoforce.drawing import Drawer, Job, draw_now, job
+from endoforce.background import Job, Worker, draw_now, job
 from endoforce.inverse.inversion import InversionResult
 
 
 def write_inversion_outputs(result: InversionResult, out_dir: str | Path, *,
                             figures: bool = True, csv: bool = True,
-                            prefix: str = "", drawer: Drawer | None = None) -> list[Path]:
+                            prefix: str = "", worker: Worker | None = None) -> list[Path]:
     """Write the files of a fit into ``out_dir``; return the paths written.
 
     ``growth_profile.csv`` (columns: :func:`endoforce.actin.profiles.write_growth_profile_csv`;
@@ -19,7 +19,7 @@ def write_inversion_outputs(result: InversionResult, out_dir: str | Path, *,
     ``growth_force_fit.png`` and, when the fit was regrown with its network (the reachability
     check), ``growth_fig5.png`` of that regrown network: nothing is solved again here. Every
     name gets ``prefix`` (e.g. "linear_" for the paper's linear-strain fit). The figures are
-    drawn by ``drawer`` (possibly in the background, :mod:`endoforce.drawing`; None: here).
+    drawn by ``worker`` (possibly in the background, :mod:`endoforce.background`; None: here).
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -28,7 +28,7 @@ def write_inversion_outputs(result: InversionResult, out_dir: str | Path, *,
         paths.append(write_growth_profile_csv(out / f"{prefix}growth_profile.csv", result.fit,
                                               result.g, result.f_target_mpa))
     if figures:
-        paths += draw_now(inversion_figure_jobs(result, out, prefix), drawer)
+        paths += draw_now(inversion_figure_jobs(result, out, prefix), worker)
     return paths
 
 
