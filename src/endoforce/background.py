@@ -24,6 +24,8 @@ computation are written by the parent and stay on disk either way.
 from __future__ import annotations
 
 import contextlib
+import contextvars
+import functools
 import importlib
 import multiprocessing
 import pickle
@@ -31,10 +33,14 @@ import queue
 import sys
 import time
 import traceback
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+
+#: The worker of the enclosing :func:`background` block, which :func:`draw_now` uses.
+_active: contextvars.ContextVar[Worker | None] = contextvars.ContextVar("endoforce_worker",
+                                                                         default=None)
 
 
 class DrawingError(RuntimeError):
@@ -139,6 +145,7 @@ def _serve(inbox: Any, outbox: Any) -> None:
 
     import endoforce.plots  # noqa: F401
 
+    _active.set(None)  # the parent's worker is not this process's: its calls draw here
     ctx = multiprocessing.get_context("fork")
     while (message := inbox.get()) is not None:
         kind, key, *rest = message
@@ -252,7 +259,9 @@ class Worker:
 
 
 def draw_now(jobs: Sequence[Job], worker: Worker | None = None) -> list[Path]:
-    """Draw ``jobs`` with ``worker``, or inline and checked at once when it is None."""
+    """Draw ``jobs`` with ``worker``, else with the worker of the enclosing :func:`background`
+    block, else inline and checked at once."""
+    worker = worker or _active.get()
     if worker is not None:
         return worker.draw(jobs)
     inline = Worker(background=False)
@@ -263,17 +272,37 @@ def draw_now(jobs: Sequence[Job], worker: Worker | None = None) -> list[Path]:
 
 @contextlib.contextmanager
 def background(enabled: bool = True, *, processes: int = 1) -> Iterator[Worker | None]:
-    """A background :class:`Worker` (None when not ``enabled``), closed on leaving: a
-    :class:`DrawingError` is raised then, unless the block itself raised (its error is the one
-    that propagates)."""
-    if not enabled:
-        yield None
+    """A background :class:`Worker` (None when not ``enabled``), active for :func:`draw_now`
+    in the block and closed on leaving: a :class:`DrawingError` is raised then, unless the
+    block itself raised (its error is the one that propagates). Inside an enclosing block the
+    worker is that block's (made earlier, it is already warm)."""
+    outer = _active.get()
+    if not enabled or outer is not None:
+        yield outer if enabled else None
         return
     worker = Worker(processes=processes)
+    token = _active.set(worker)
     try:
         yield worker
     except BaseException:
         with contextlib.suppress(DrawingError):
             worker.close()
         raise
+    finally:
+        _active.reset(token)
     worker.close()
+
+
+def figures_beside(processes: int = 1) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """Decorate a stage function that takes ``out_dir`` and ``figures`` keywords: given an
+    ``out_dir`` and figures, it runs inside :func:`background`, so the background process is
+    made before the stage imports its solver and imports matplotlib while the stage computes;
+    its figures are then drawn by ``processes`` processes."""
+    def decorate(fn: Callable[..., Any]) -> Callable[..., Any]:
+        @functools.wraps(fn)
+        def stage(*args: Any, **kwargs: Any) -> Any:
+            enabled = kwargs.get("out_dir") is not None and kwargs.get("figures", True)
+            with background(enabled, processes=processes):
+                return fn(*args, **kwargs)
+        return stage
+    return decorate

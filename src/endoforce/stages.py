@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from endoforce.background import figures_beside
 from endoforce.balance import compute_forces, forces_grid, write_forces_csv
 from endoforce.forces_run import ForcesRun
 from endoforce.params import Params
@@ -58,6 +59,7 @@ def _naming(files: Sequence[str | Path] | None) -> Iterator[None]:
 # --------------------------------------------------------------------------- forces stage
 
 
+@figures_beside(processes=2)
 def forces(params: Params | None = None, *, profiles: Sequence[str | Path] | None = None,
            selection: str | None = None, voxel_nm: float | None = None,
            wall: str = "continuum", membrane_form: str = "full", fm_from: str = "gaussian",
@@ -321,6 +323,7 @@ def stop_rule(linear: bool, target: bool) -> str:
     return "peak pull = P0 (no target force)"
 
 
+@figures_beside(processes=2)
 def growth(params: Params | None = None, *, profile: str | Path = "tanh",
            stop: Stop | None = None, options: GrowthOptions | None = None, target: bool = True,
            out_dir: str | Path | None = None, figures: bool = True, vtk: bool = False,
@@ -412,6 +415,7 @@ class InversionRun:
                 *write_inversion_outputs(self.inversion, out, figures=figures)]
 
 
+@figures_beside(processes=2)
 def inversion(params: Params | None = None, *, method: str = "gauss-newton",
               linear: bool = False, options: InversionOptions | None = None,
               wall: str = "continuum", forces_run: ForcesRun | None = None,

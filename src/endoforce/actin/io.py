@@ -50,9 +50,9 @@ def write_growth_outputs(result: GrowthResult, g: Callable[[np.ndarray], np.ndar
     csv_path = write_growth_profile_csv(out / "growth_profile.csv", result,
                                         np.asarray(g(r), dtype=float), f_target_mpa)
     paths = {"growth_profile.csv": csv_path}
-    if figure:
-        from endoforce.actin.figures import growth_figure
-        from endoforce.plots import save
+    if figure:  # drawn by the enclosing background worker, if any (endoforce.background)
+        from endoforce.background import draw_now, job
 
-        paths["growth_fig5.png"] = save(growth_figure(result), out / "growth_fig5.png")
+        paths["growth_fig5.png"], = draw_now([job("endoforce.actin.figures:growth_figure",
+                                                  result, path=out / "growth_fig5.png")])
     return paths
