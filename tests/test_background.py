@@ -124,3 +124,20 @@ def test_calls_run_here_once_ngsolve_is_loaded():
         assert worker.background and not worker.calls_in_background
         key = worker.submit(f"{__name__}:scaled_sum", [1.0], 3.0)
         assert worker.result(key)[0] == 3.0
+
+
+def _default_in_a_daemon(results):
+    results.put(background_default())
+
+
+@needs_fork
+def test_a_daemonic_process_draws_inline():
+    # a pool worker may not have children: there the worker draws and calls inline
+    import multiprocessing
+
+    ctx = multiprocessing.get_context("fork")
+    results = ctx.Queue()
+    proc = ctx.Process(target=_default_in_a_daemon, args=(results,), daemon=True)
+    proc.start()
+    assert results.get(timeout=30) is False
+    proc.join()

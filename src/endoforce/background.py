@@ -64,8 +64,9 @@ def job(figure: str, *args: Any, path: str | Path, **save_kwargs: Any) -> Job:
 
 
 def background_default() -> bool:
-    """True where work goes to a forked background process by default: Linux."""
-    return sys.platform.startswith("linux")
+    """True where work goes to a forked background process by default: Linux, outside a
+    daemonic process (e.g. a worker of a process pool, which may not have children)."""
+    return sys.platform.startswith("linux") and not multiprocessing.current_process().daemon
 
 
 def _build(figure: str) -> Any:
