@@ -141,3 +141,42 @@ def test_a_daemonic_process_draws_inline():
     proc.start()
     assert results.get(timeout=30) is False
     proc.join()
+
+
+def curve_figure(curve) -> Figure:
+    return line_figure(curve(1.0))
+
+
+@needs_fork
+def test_arguments_that_do_not_pickle_are_drawn_here(tmp_path):
+    with background() as worker:
+        worker.draw([job(f"{__name__}:curve_figure", lambda x: 2 * x,
+                         path=tmp_path / "local.png")])
+        assert (tmp_path / "local.png").exists()  # drawn at once, not queued
+
+
+FRESH = """
+from endoforce.background import Worker
+def unpicklable():
+    return lambda: None
+w = Worker()
+assert w.calls_in_background
+key = w.submit("__main__:unpicklable")
+try:
+    w.result(key)
+except RuntimeError as exc:
+    print("error:", exc)
+w.close()
+"""
+
+
+@needs_fork
+def test_a_call_whose_result_does_not_pickle_is_its_error_not_a_hang():
+    # a fresh process: no NGSolve loaded yet, so the call goes to the background
+    import subprocess
+    import sys
+
+    res = subprocess.run([sys.executable, "-c", FRESH], capture_output=True, text=True,
+                         timeout=120)
+    assert res.returncode == 0, res.stderr
+    assert "error: the result of __main__:unpicklable does not pickle" in res.stdout

@@ -14,8 +14,10 @@ everything is done inline. Calls go to it only if the parent had not loaded NGSo
 worker was made (``endoforce run`` makes it first): fork copies no threads, and NGSolve's
 meshing (OpenCASCADE's thread pool) started in the parent would wait for them forever in the
 child; a later worker in the same session runs its calls inline and only draws in the
-background (matplotlib keeps no threads). Jobs, calls and their results travel pickled
-through ``multiprocessing`` queues (the results of a run are ~0.2 MB). :meth:`Worker.wait` waits
+background (matplotlib keeps no threads). Jobs, calls and their results are pickled
+where they are made and travel through ``multiprocessing`` queues (the results of a run are
+~0.2 MB); work whose arguments do not pickle is done inline, a result that does not pickle is
+the call's error. :meth:`Worker.wait` waits
 for every batch of figures and raises :class:`DrawingError` naming each figure that failed, with
 its traceback; :meth:`Worker.result` returns a call's value or raises its error. The files of the
 computation are written by the parent and stay on disk either way.
@@ -149,11 +151,14 @@ def _serve(inbox: Any, outbox: Any) -> None:
     _active.set(None)  # the parent's worker is not this process's: its calls draw here
     ctx = multiprocessing.get_context("fork")
     while (message := inbox.get()) is not None:
-        kind, key, *rest = message
-        if kind == "draw":
-            outbox.put((key, _draw_batch(ctx, *rest)))
-        else:
-            outbox.put((key, _call(*rest)))
+        kind, key, *rest = pickle.loads(message)
+        reply = _draw_batch(ctx, *rest) if kind == "draw" else _call(*rest)
+        try:  # pickled here, so that a value that does not pickle is an error, not a hang
+            outbox.put(pickle.dumps((key, reply)))
+        except Exception as exc:  # noqa: BLE001 - reported to the parent (calls only:
+            # a batch of figures replies with strings)
+            outbox.put(pickle.dumps((key, ("error", f"the result of {rest[0]} does not "
+                                                    f"pickle: {exc}", reply[2]))))
 
 
 @dataclass
@@ -190,10 +195,16 @@ class Worker:
         """True if :meth:`submit` hands calls to the background process."""
         return self._server is not None and not self._calls_here
 
-    def _send(self, *message: Any) -> int:
+    def _send(self, *message: Any) -> int | None:
+        """Queue ``message`` for the background process; None if it does not pickle (then
+        the caller does the work here)."""
         key = self._next
+        try:  # pickled here, so that an argument that does not pickle is seen at once
+            payload = pickle.dumps((message[0], key, *message[1:]))
+        except Exception:  # noqa: BLE001 - done inline instead
+            return None
         self._next += 1
-        self._queues[0].put((message[0], key, *message[1:]))
+        self._queues[0].put(payload)
         return key
 
     def _receive(self, key: int) -> Any:
@@ -202,29 +213,32 @@ class Worker:
             got = _get(self._queues[1], self._server, None)
             if got is None:
                 return None
-            self._done[got[0]] = got[1]
+            done_key, reply = pickle.loads(got)
+            self._done[done_key] = reply
         return self._done.pop(key)
 
     def draw(self, jobs: Sequence[Job]) -> list[Path]:
         """Draw ``jobs`` and return the paths they write. In the background the call returns
         at once and the files appear later: call :meth:`wait` before reading them."""
         jobs = list(jobs)
-        if jobs and self._server is None:
-            self._failures += draw_jobs(jobs)
+        key = self._send("draw", jobs, self.processes) if jobs and self._server else None
+        if key is not None:
+            self._batches.add(key)
         elif jobs:
-            self._batches.add(self._send("draw", jobs, self.processes))
+            self._failures += draw_jobs(jobs)
         return [j.path for j in jobs]
 
     def submit(self, target: str, *args: Any) -> int:
         """Run ``target`` ("module:function") on ``args``; a key for :meth:`result`. Inline
         (also where NGSolve was loaded before the worker: module docstring) it runs now, its
         error raised by :meth:`result`."""
-        if self._server is None or self._calls_here:
+        key = None if self._server is None or self._calls_here else self._send(
+            "call", target, args)
+        if key is None:
             key = self._next
             self._next += 1
             self._done[key] = _call(target, args)
-            return key
-        return self._send("call", target, args)
+        return key
 
     def result(self, key: int) -> tuple[Any, float]:
         """(value, seconds it took) of the call ``key``, waiting for it; raises its error."""
