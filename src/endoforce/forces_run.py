@@ -102,8 +102,9 @@ class ForcesRun:
                     progress: Progress = quiet, worker: Worker | None = None) -> list[Path]:
         """forces.csv; with ``figures`` profile.png, coat_force.png, forces.png (graphs) or
         meridian_profile.png and forces_along_s.png (any depth), and membrane_force.png (by
-        ``worker``, possibly in the background: see :mod:`endoforce.background`; None draws them
-        here); with ``vtk`` the wall's ParaView files (:meth:`write_vtk`)."""
+        ``worker``, possibly in the background: see :mod:`endoforce.background`; None: the
+        enclosing background block's, else here); with ``vtk`` the wall's ParaView files
+        (:meth:`write_vtk`)."""
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         paths = [write_columns_csv(self.columns(), out / "forces.csv")]

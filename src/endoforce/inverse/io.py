@@ -19,7 +19,8 @@ def write_inversion_outputs(result: InversionResult, out_dir: str | Path, *,
     ``growth_force_fit.png`` and, when the fit was regrown with its network (the reachability
     check), ``growth_fig5.png`` of that regrown network: nothing is solved again here. Every
     name gets ``prefix`` (e.g. "linear_" for the paper's linear-strain fit). The figures are
-    drawn by ``worker`` (possibly in the background, :mod:`endoforce.background`; None: here).
+    drawn by ``worker`` (:mod:`endoforce.background`; None: the enclosing background block's,
+    else here).
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
