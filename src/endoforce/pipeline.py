@@ -131,9 +131,7 @@ def run(params: Params | None = None, *, out_dir: str | Path | None = None,
     params : model parameters (default the baseline).
     out_dir : folder for the files (created); None computes without writing.
     growth_options : FE options of the growth model (mesh size on the face, order, ...);
-        default the model's, solved serially (``GrowthOptions(threads=1)``): the figures are
-        drawn beside it on the second core, and NGSolve's TaskManager bought ~8% of wall time
-        for twice the CPU on two cores (benchmarks/RESULTS.md).
+        default the model's (serial FE: the figures and the linear fit use the second core).
     linear_fit : also run the paper's linear-strain fit (under a second).
     figures : with ``out_dir``, draw the PNG figures (off: the CSVs, summary.json and a
         report.html of tables only; the spring-bed comparison balance is then not solved).
@@ -167,8 +165,7 @@ def run(params: Params | None = None, *, out_dir: str | Path | None = None,
     # (endoforce.background); inline where there is none
     with background(linear_fit or (figures and out is not None)) as worker:
         return _run_stages(params, out, method=method, wall=wall,
-                           options=InversionOptions(growth=growth_options
-                                                    or GrowthOptions(threads=1)),
+                           options=InversionOptions(growth=growth_options or GrowthOptions()),
                            linear_fit=linear_fit, figures=figures, vtk=vtk, worker=worker,
                            timing=timing, finished=finished, progress=progress,
                            bands=(band_rows, None if bands is None else str(bands)))

@@ -60,7 +60,9 @@ class GrowthOptions:
     predictor: str = "tangent"  # "tangent" (du/dt from the factorised tangent) or "secant"
     compile: str = "compile"  # "none" | "compile" | "realcompile" (needs a C++ compiler)
     dirichlet_z: str = "membrane"
-    threads: int | None = None  # None: NGSolve TaskManager (all cores); 1: serial
+    #: 1: serial (default); None: NGSolve's TaskManager on all cores, which on a 2-core
+    #: machine bought <= 8% and after the forces stage cost 3.5x (benchmarks/RESULTS.md)
+    threads: int | None = 1
     quadrature: int | None = None  # IntegrationRuleSpace order k (exact to degree 2k); None: order
     mesh_geometry: str = "hemisphere"  # or "block:WIDTH,HEIGHT,H" (verification only)
     face: str = "slip"  # "slip" (u_r free on the membrane face) or "bonded" (u_r = 0 there)
