@@ -10,7 +10,8 @@ does not know an option (the old sources have no ``--no-figures``) shows "n/a".
 
 Run: .venv/bin/python benchmarks/bench_startup.py --pythonpath /tmp/base11/src \
          --pythonpath src [--repeats 5] [--cases help,forces,forces-nofig,growth,growth-nofig]
-(``--cases run`` times the whole ``endoforce run``; the median is printed beside the minimum.)
+(``--cases run,invert`` time the whole ``endoforce run`` and ``invert``; the median is printed
+beside the minimum.)
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ CASES = {
     "forces-nofig": ["forces", "--no-figures", "--out", "OUT"],
     "growth": ["growth", "--out", "OUT"],
     "growth-nofig": ["growth", "--no-figures", "--out", "OUT"],
+    "invert": ["invert", "--out", "OUT"],
     "run": ["run", "--out", "OUT"],
     "run-nofig": ["run", "--no-figures", "--out", "OUT"],
 }
