@@ -157,21 +157,27 @@ def test_arguments_that_do_not_pickle_are_drawn_here(tmp_path):
 
 FRESH = """
 from endoforce.background import Worker
+class TwoArgError(Exception):  # pickles, but does not unpickle (its __init__ takes two)
+    def __init__(self, a, b):
+        super().__init__(f"{a}/{b}")
 def unpicklable():
     return lambda: None
+def raises_two_arg():
+    raise TwoArgError("wall", "diverged")
 w = Worker()
 assert w.calls_in_background
-key = w.submit("__main__:unpicklable")
-try:
-    w.result(key)
-except RuntimeError as exc:
-    print("error:", exc)
+for target in ("__main__:unpicklable", "__main__:raises_two_arg"):
+    key = w.submit(target)
+    try:
+        w.result(key)
+    except RuntimeError as exc:
+        print("error:", str(exc).splitlines()[0])
 w.close()
 """
 
 
 @needs_fork
-def test_a_call_whose_result_does_not_pickle_is_its_error_not_a_hang():
+def test_a_call_whose_result_or_error_does_not_pickle_is_reported_not_a_hang():
     # a fresh process: no NGSolve loaded yet, so the call goes to the background
     import subprocess
     import sys
@@ -180,3 +186,4 @@ def test_a_call_whose_result_does_not_pickle_is_its_error_not_a_hang():
                          timeout=120)
     assert res.returncode == 0, res.stderr
     assert "error: the result of __main__:unpicklable does not pickle" in res.stdout
+    assert "error: TwoArgError: wall/diverged" in res.stdout  # an error that cannot travel

@@ -128,17 +128,29 @@ def _draw_batch(ctx: Any, jobs: list[Job], processes: int) -> list[tuple[str, st
 
 
 def _call(target: str, args: tuple[Any, ...]) -> tuple[str, Any, float]:
-    """("ok", value, seconds) or ("error", the exception or its text, seconds)."""
+    """("ok", value, seconds) or ("error", the exception, seconds)."""
     start = time.perf_counter()
     try:
         return "ok", _build(target)(*args), time.perf_counter() - start
-    except Exception as exc:  # noqa: BLE001 - re-raised in the parent
-        elapsed = time.perf_counter() - start
-        try:
-            pickle.loads(pickle.dumps(exc))
-            return "error", exc, elapsed
-        except Exception:  # noqa: BLE001 - an exception that does not pickle: its text
-            return "error", f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}", elapsed
+    except Exception as exc:  # noqa: BLE001 - raised by Worker.result
+        return "error", exc, time.perf_counter() - start
+
+
+def _call_reply(key: int, target: str, reply: tuple[str, Any, float]) -> bytes:
+    """The pickled reply of a call, made here so that nothing that does not pickle reaches
+    the queue (its feeder thread would drop it, and the parent would wait forever): an error
+    whose exception does not survive pickling travels as its text, a value that does not
+    pickle as an error."""
+    status, value, elapsed = reply
+    try:
+        payload = pickle.dumps((key, reply))
+        if status == "error":  # an exception must also unpickle in the parent
+            pickle.loads(payload)
+        return payload
+    except Exception as exc:  # noqa: BLE001 - reported to the parent instead
+        text = (f"{type(value).__name__}: {value}\n" + "".join(traceback.format_exception(value))
+                if status == "error" else f"the result of {target} does not pickle: {exc}")
+        return pickle.dumps((key, ("error", text, elapsed)))
 
 
 def _serve(inbox: Any, outbox: Any) -> None:
@@ -152,13 +164,10 @@ def _serve(inbox: Any, outbox: Any) -> None:
     ctx = multiprocessing.get_context("fork")
     while (message := inbox.get()) is not None:
         kind, key, *rest = pickle.loads(message)
-        reply = _draw_batch(ctx, *rest) if kind == "draw" else _call(*rest)
-        try:  # pickled here, so that a value that does not pickle is an error, not a hang
-            outbox.put(pickle.dumps((key, reply)))
-        except Exception as exc:  # noqa: BLE001 - reported to the parent (calls only:
-            # a batch of figures replies with strings)
-            outbox.put(pickle.dumps((key, ("error", f"the result of {rest[0]} does not "
-                                                    f"pickle: {exc}", reply[2]))))
+        if kind == "draw":  # failures are strings: they pickle
+            outbox.put(pickle.dumps((key, _draw_batch(ctx, *rest))))
+        else:
+            outbox.put(_call_reply(key, rest[0], _call(*rest)))
 
 
 @dataclass
