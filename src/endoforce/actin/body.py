@@ -235,29 +235,32 @@ class GrowthBody:
             self._inv = TangentFactor(self.tangent.mat, self.free)
         if not self._inv.factorise(self.tangent.mat):
             return False
-        self._factored_at = (self.u_np.copy(), self.q_np.copy())
+        self._factored_at = self._state()
         return True
+
+    def _state(self) -> tuple[np.ndarray, np.ndarray]:
+        """A copy of the current (u, q), to recognise this state later (:meth:`_is_current`)."""
+        return self.u_np.copy(), self.q_np.copy()
+
+    def _is_current(self, state: tuple[np.ndarray, np.ndarray] | None) -> bool:
+        return (state is not None and np.array_equal(state[0], self.u_np)
+                and np.array_equal(state[1], self.q_np))
 
     def factorised_here(self) -> bool:
         """True if the last factorisation is of the tangent at exactly the current (u, q)."""
-        f = self._factored_at
-        return (f is not None and self._inv is not None and np.array_equal(f[0], self.u_np)
-                and np.array_equal(f[1], self.q_np))
+        return self._inv is not None and self._is_current(self._factored_at)
 
     def mark_newton_end(self) -> None:
         """Newton converged here after factorising (at its previous iterate): that tangent is
         close to this state's, see :meth:`factorised_near_here`."""
         if self._factored_at is not None:
-            self._newton_end = (self.u_np.copy(), self.q_np.copy())
+            self._newton_end = self._state()
 
     def factorised_near_here(self) -> bool:
         """True if the last factorisation is of the current state, or of the last Newton
         iterate before it (:meth:`mark_newton_end`): the iterate is within Newton's last,
         quadratically small correction of the state."""
-        f = self._newton_end
-        return self.factorised_here() or (
-            f is not None and np.array_equal(f[0], self.u_np)
-            and np.array_equal(f[1], self.q_np))
+        return self.factorised_here() or self._is_current(self._newton_end)
 
     def ensure_factorised(self) -> bool:
         """Factorise the tangent at the current state unless that is already done."""
