@@ -10,12 +10,11 @@ from __future__ import annotations
 
 import contextlib
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from endoforce.background import Worker, background
+from endoforce.background import background
 from endoforce.jsonio import write_json_atomic
 from endoforce.params import Params
 from endoforce.results import Progress, Status, quiet, worst_status
@@ -146,13 +145,21 @@ def run(params: Params | None = None, *, out_dir: str | Path | None = None,
     RunResult
     """
     from endoforce.actin.options import GrowthOptions
-    from endoforce.inverse import InversionOptions
+    from endoforce.estimates import all_estimates
+    from endoforce.inverse import InversionOptions, invert, write_inversion_outputs
 
     t0 = time.perf_counter()
     params = Params() if params is None else params
     band_rows = None if bands is None else bootstrap_band_rows(bands)
     out = None if out_dir is None else Path(out_dir)
+    options = InversionOptions(growth=growth_options or GrowthOptions())
     timing: dict[str, float] = {}
+
+    def timed(name: str, fn: Any, *args: Any, **kwargs: Any) -> Any:
+        start = time.perf_counter()
+        value = fn(*args, **kwargs)
+        timing[name] = timing.get(name, 0.0) + time.perf_counter() - start
+        return value
 
     def finished(result: RunResult) -> RunResult:
         """``result`` with the time so far, written to ``out`` (summary.json, the report)."""
@@ -162,13 +169,51 @@ def run(params: Params | None = None, *, out_dir: str | Path | None = None,
         return result
 
     # the figures and the linear fit go to a background process while the full fit computes
-    # (endoforce.background); inline where there is none
+    # (endoforce.background; inline where there is none); the worker exists whenever there is
+    # either to do
     with background(linear_fit or (figures and out is not None)) as worker:
-        return _run_stages(params, out, method=method, wall=wall,
-                           options=InversionOptions(growth=growth_options or GrowthOptions()),
-                           linear_fit=linear_fit, figures=figures, vtk=vtk, worker=worker,
-                           timing=timing, finished=finished, progress=progress,
-                           bands=(band_rows, None if bands is None else str(bands)))
+        stage = timed("forces", forces, params, wall=wall, figures=figures and out is not None,
+                      progress=progress)
+        if out is not None:
+            timed("forces", stage.write_files, out, figures=figures, worker=worker)
+            if vtk:
+                timed("vtk", stage.write_vtk, out, progress=progress)
+        result = finished(RunResult(forces=stage, estimates=all_estimates(stage.balance.F_A_pN),
+                                    bands=band_rows,
+                                    bands_source=None if bands is None else str(bands)))
+        b = stage.balance
+        linear = None
+        if linear_fit:
+            beside = ", beside the full fit" if worker.calls_in_background else ""
+            progress(f"linear-strain fit (the paper's method, normalised forces){beside}")
+            linear = worker.submit("endoforce.pipeline:linear_fit_stage", b.r_nm, b.f_A_mpa,
+                                   params, options, out, figures)
+
+        def with_linear(result: RunResult) -> RunResult:
+            """``result`` with the linear fit (``timing_s["linear_fit"]``: the seconds it ran)."""
+            if linear is None:
+                return result
+            fit, timing["linear_fit"] = worker.result(linear)
+            return replace(result, linear_fit=fit)
+
+        progress(f"full-magnitude fit: method {method}, mu_A = {params.mu_A:g} MPa")
+        try:
+            fit = timed("inversion", invert, b.r_nm, b.f_A_mpa, params, method=method,
+                        linear=False, options=options, progress=progress)
+        except BaseException:
+            with contextlib.suppress(Exception):  # keep what the linear fit found on disk
+                finished(with_linear(result))
+            raise
+        result = with_linear(result)
+        if out is not None:
+            if worker is not None:  # nothing left to compute: the last figures side by side
+                worker.processes = 2
+            timed("report", write_inversion_outputs, fit, out, figures=figures, worker=worker)
+            if vtk:
+                timed("vtk", _write_regrown_vtk, fit, params, options, out, progress)
+            if worker is not None:  # report.html embeds every figure
+                timed("report", worker.wait)
+        return finished(replace(result, inversion=fit))
 
 
 def linear_fit_stage(r_nm: Any, f_A_mpa: Any, params: Params, options: Any,
@@ -182,65 +227,6 @@ def linear_fit_stage(r_nm: Any, f_A_mpa: Any, params: Params, options: Any,
     if out is not None and figures:
         write_inversion_outputs(fit, out, csv=False, prefix="linear_")
     return fit
-
-
-def _run_stages(params: Params, out: Path | None, *, method: str, wall: str, options: Any,
-                linear_fit: bool, figures: bool, vtk: bool, worker: Worker | None,
-                timing: dict[str, float], finished: Callable[[RunResult], RunResult],
-                progress: Progress, bands: tuple[dict[str, str] | None, str | None]
-                ) -> RunResult:
-    """The stages of :func:`run`, each writing its files at once; the figures and the linear
-    fit by ``worker`` (in the background, or here in turn), which exists whenever there is
-    either to do. ``timing`` gets the seconds of each stage (the linear fit's as it ran)."""
-    from endoforce.estimates import all_estimates
-    from endoforce.inverse import invert, write_inversion_outputs
-
-    def timed(name: str, fn: Any, *args: Any, **kwargs: Any) -> Any:
-        start = time.perf_counter()
-        value = fn(*args, **kwargs)
-        timing[name] = timing.get(name, 0.0) + time.perf_counter() - start
-        return value
-
-    stage = timed("forces", forces, params, wall=wall, figures=figures and out is not None,
-                  progress=progress)
-    if out is not None:
-        timed("forces", stage.write_files, out, figures=figures, worker=worker)
-        if vtk:
-            timed("vtk", stage.write_vtk, out, progress=progress)
-    result = finished(RunResult(forces=stage, estimates=all_estimates(stage.balance.F_A_pN),
-                                bands=bands[0], bands_source=bands[1]))
-    b = stage.balance
-    linear = None
-    if linear_fit:
-        beside = ", beside the full fit" if worker.calls_in_background else ""
-        progress(f"linear-strain fit (the paper's method, normalised forces){beside}")
-        linear = worker.submit("endoforce.pipeline:linear_fit_stage", b.r_nm, b.f_A_mpa,
-                               params, options, out, figures)
-
-    def with_linear(result: RunResult) -> RunResult:
-        if linear is None:
-            return result
-        fit, timing["linear_fit"] = worker.result(linear)
-        return replace(result, linear_fit=fit)
-
-    progress(f"full-magnitude fit: method {method}, mu_A = {params.mu_A:g} MPa")
-    try:
-        fit = timed("inversion", invert, b.r_nm, b.f_A_mpa, params, method=method,
-                    linear=False, options=options, progress=progress)
-    except BaseException:
-        with contextlib.suppress(Exception):  # keep what the linear fit found on disk
-            finished(with_linear(result))
-        raise
-    result = with_linear(result)
-    if out is not None:
-        if worker is not None:  # nothing left to compute: the last figures side by side
-            worker.processes = 2
-        timed("report", write_inversion_outputs, fit, out, figures=figures, worker=worker)
-        if vtk:
-            timed("vtk", _write_regrown_vtk, fit, params, options, out, progress)
-        if worker is not None:  # report.html embeds every figure
-            timed("report", worker.wait)
-    return finished(replace(result, inversion=fit))
 
 
 def _write_regrown_vtk(fit: InversionResult, params: Params, options: Any, out: Path,
