@@ -24,12 +24,15 @@ import ngsolve as ngs
 import numpy as np
 from ngsolve.comp import IntegrationRuleSpace
 
+from endoforce.actin.assembly import PointAssembly
 from endoforce.actin.factor import TangentFactor
 from endoforce.actin.material import (
     FungMaterial,
     displacement_gradient,
+    fung_arrays,
     fung_energy_density,
     fung_stress_and_tangent,
+    linear_arrays,
     linear_stress_and_tangent,
 )
 from endoforce.actin.mesh import block_mesh, hemisphere_mesh
@@ -187,6 +190,12 @@ class GrowthBody:
         self._vertex_pts = mesh(self._vertices[:, 0], self._vertices[:, 1])
         self.key = (f"{params!r}|{o!r}|ndof={self.ndof}|nip={irs.ndof}|"
                     f"nel={len(triangles)}")
+        self._points: PointAssembly | None = None
+        if o.assembly == "numpy":
+            self.tangent.Assemble()  # the sparsity pattern that the point sums fill
+            self._points = PointAssembly(self.V, irs, self.dx, lambda w: displacement_gradient(
+                w, ngs.x), weight, self.tangent.mat)
+            self._depth_ip = np.exp(-self.Z_ip ** 2 / params.Z_p ** 2)
 
     # ------------------------------------------------------------------ state
     def threads(self) -> Any:
@@ -218,19 +227,45 @@ class GrowthBody:
         self.q_np[:] = q
 
     # ------------------------------------------------------------------ assembly
+    def _response(self, tangent: bool) -> tuple[np.ndarray, ...]:
+        """(Psi, P, A, dP/dq) at the integration points of the current state (numpy
+        assembly); A and dP/dq are None without ``tangent`` (Fung law)."""
+        h = self._points.gradient(self.u_np)
+        growth = self.q_np * self._depth_ip
+        if self.options.linear:
+            psi, P, A, dP_dg = linear_arrays(h, growth, self.material)
+            return psi, P, A, dP_dg * self._depth_ip[:, None]
+        h[:, 0] += 1.0
+        h[:, 3] += 1.0
+        h[:, 4] += 1.0
+        psi, P, A, dP_dG = fung_arrays(h, 1.0 + growth, self.material, tangent=tangent)
+        return psi, P, A, None if dP_dG is None else dP_dG * self._depth_ip[:, None]
+
     def energy(self) -> float:
         """Total stored energy of the current state (2 pi R weighted)."""
+        if self._points is not None:
+            return self._points.integrate(self._response(tangent=False)[0])
         return float(ngs.Integrate(self._energy_cf * self.dx, self.mesh))
 
     def assemble_residual(self) -> np.ndarray:
         """Assemble the residual at the current state; returns a live view of its vector."""
-        self.residual.Assemble()
-        return self.residual.vec.FV().NumPy()
+        if self._points is None:
+            self.residual.Assemble()
+            return self.residual.vec.FV().NumPy()
+        out = self.residual.vec.FV().NumPy()
+        self._points.vector(self._response(tangent=False)[1], out)
+        return out
+
+    def _assemble_tangent(self) -> None:
+        if self._points is not None:
+            self._points.matrix(self._response(tangent=True)[2])
+        else:
+            self.tangent.Assemble()
 
     def factorise(self) -> bool:
         """Assemble and factorise the tangent; False if it is singular."""
         self._factored_at = self._newton_end = None
-        self.tangent.Assemble()
+        self._assemble_tangent()
         if self._inv is None:
             self._inv = TangentFactor(self.tangent.mat, self.free)
         if not self._inv.factorise(self.tangent.mat):
@@ -281,9 +316,14 @@ class GrowthBody:
         if (refactor or self._inv is None) and not (self.factorised_near_here()
                                                      or self.ensure_factorised()):
             return None
-        self.dq.vec.FV().NumPy()[:] = dq
-        self.dresidual.Assemble()
-        out = -self._inv.solve(self.dresidual.vec.FV().NumPy())
+        if self._points is not None:
+            rhs = self.dresidual.vec.FV().NumPy()
+            self._points.vector(self._response(tangent=True)[3] * dq[:, None], rhs)
+        else:
+            self.dq.vec.FV().NumPy()[:] = dq
+            self.dresidual.Assemble()
+            rhs = self.dresidual.vec.FV().NumPy()
+        out = -self._inv.solve(rhs)
         return out if np.all(np.isfinite(out)) else None
 
     def dresidual_matrix(self) -> Any:
@@ -291,6 +331,8 @@ class GrowthBody:
         column k is the residual's derivative by q at integration point k."""
         import scipy.sparse as sp
 
+        if self._points is not None:
+            return self._points.columns(self._response(tangent=True)[3])
         if self._dresidual_matrix is None:
             dqt = self.irs.TrialFunction()
             hv = displacement_gradient(self.V.TestFunction(), ngs.x)

@@ -1,13 +1,15 @@
 """Sparse direct factorisation of the growth tangent on its free dofs (docs/growth.md "Numerics").
 
-The tangent is assembled by NGSolve with symmetric (lower-triangle) storage on a fixed sparsity
-pattern. :class:`TangentFactor` maps that storage once onto the full free-dof block (in a
-reverse-Cuthill-McKee order), and each factorisation is then a gather of the assembled values
-and a SuperLU factorisation with its minimum-degree ordering on A^T + A and no pivoting
+The tangent is stored by NGSolve with symmetric (lower-triangle) storage on a fixed sparsity
+pattern (filled by NGSolve's forms or by ``actin.assembly``). :class:`TangentFactor` maps that
+storage once onto the full free-dof block, in a fill-reducing order found once from the pattern
+(reverse Cuthill-McKee, then SuperLU's minimum degree on A^T + A), and each factorisation is
+then a gather of the values and a SuperLU factorisation in that fixed order with no pivoting
 (symmetric mode: the matrix is the symmetric stiffness). Measured on the default P3 mesh (2391
 free dofs), serial: 6 ms against 32 ms for NGSolve's ``sparsecholesky`` ``Update()`` (10 ms
-with the RCM order alone), the same solutions to 1e-15; back-solves take many right-hand sides
-at once (the sensitivities).
+with the RCM order alone), the same solutions to 1e-15; the fixed order saves the ordering
+step, ~1.3 ms of ~7.7 ms, with the same fill (benchmarks/RESULTS.md); back-solves take many
+right-hand sides at once (the sensitivities).
 """
 
 from __future__ import annotations
@@ -47,7 +49,8 @@ class TangentFactor:
         r, c, k = local[r[keep]], local[c[keep]], k[keep]
         m = len(self.free_idx)
         pattern = sp.csr_matrix((np.ones(len(r)), (r, c)), shape=(m, m))
-        self.perm = np.asarray(reverse_cuthill_mckee(pattern, symmetric_mode=True))
+        rcm = np.asarray(reverse_cuthill_mckee(pattern, symmetric_mode=True))
+        self.perm = rcm[_minimum_degree(pattern[rcm][:, rcm])]
         inv_perm = np.empty(m, dtype=int)
         inv_perm[self.perm] = np.arange(m)
         # +1: a zero index survives the sparse constructor as an explicit entry
@@ -69,7 +72,7 @@ class TangentFactor:
             return False
         A = sp.csc_matrix((vals, self._indices, self._indptr), shape=self._shape)
         try:
-            self._lu = spl.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+            self._lu = spl.splu(A, permc_spec="NATURAL", diag_pivot_thresh=0.0,
                                 options=dict(SymmetricMode=True))
         except RuntimeError:  # exactly singular
             return False
@@ -82,3 +85,18 @@ class TangentFactor:
         out = np.zeros_like(rhs, dtype=float)
         out[self.free_idx[self.perm]] = y
         return out
+
+
+def _minimum_degree(pattern: sp.csr_matrix) -> np.ndarray:
+    """SuperLU's minimum-degree order (on A^T + A, with its elimination-tree postorder) of a
+    symmetric sparsity pattern, as an index array (A[order][:, order] is the ordered matrix).
+
+    Found once from a diagonally dominant matrix of that pattern (the order depends on the
+    pattern only), so that each factorisation skips the ordering step.
+    """
+    probe = pattern.tocsc(copy=True)
+    probe.data[:] = -1.0
+    probe.setdiag(np.abs(probe).sum(axis=1).A1 + 1.0)
+    lu = spl.splu(probe.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                  options=dict(SymmetricMode=True))
+    return np.argsort(lu.perm_c)

@@ -118,6 +118,77 @@ def fung_stress_and_tangent(f: ngs.CoefficientFunction, G: ngs.CoefficientFuncti
     return P, A, dP_dG
 
 
+def _outer(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a[..., :, None] * b[..., None, :]
+
+
+def fung_arrays(f: np.ndarray, G: np.ndarray, mat: FungMaterial, *, tangent: bool = True
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
+    """The closed forms of :func:`fung_energy_density` and :func:`fung_stress_and_tangent` on
+    arrays of points: (Psi (n,), P (n, 5), A (n, 5, 5), dP/dG (n, 5)) from f (n, 5), G (n,).
+
+    The same formulas as the CFs, written for numpy so that ``actin.assembly`` evaluates them
+    at all integration points at once; ``tangent=False`` skips A and dP/dG (None). The tests
+    check both forms against each other to round-off.
+    """
+    K, mu, al = mat.K_mpa, mat.mu_mpa, mat.alpha
+    iG = 1.0 / G
+    Dv = np.ones_like(f)
+    Dv[:, RZ] = Dv[:, ZZ] = iG
+    fe = f * Dv
+    a, b, c, d, t = fe.T
+    j2 = a * d - b * c
+    J = j2 * t
+    dJ = np.stack([d * t, -c * t, -b * t, a * t, j2], axis=1)
+    I1 = np.einsum("ni,ni->n", fe, fe)
+    Jm23 = J ** (-2.0 / 3.0)
+    Jm53 = Jm23 / J
+    Ibar = Jm23 * I1
+    dIbar = Jm23[:, None] * 2 * fe - ((2.0 / 3.0) * Jm53 * I1)[:, None] * dJ
+    e = np.exp(al * (Ibar - 3))
+    psi = G * ((K / 2) * (1 - J) ** 2 + mu / (2 * al) * (e - 1))
+    dpsi = (-K * (1 - J))[:, None] * dJ + (mu / 2 * e)[:, None] * dIbar
+    P = G[:, None] * Dv * dpsi
+    if not tangent:
+        return psi, P, None, None
+    # psi'' = c1 dJ dJ + c3 dIbar dIbar + c5 (fe dJ + dJ fe) + c4 I + c2 d2J (the terms of
+    # d2Ibar collected), and A = G D psi'' D with D folded into the vectors
+    me = mu / 2 * e
+    c1 = K + me * (10.0 / 9.0) * Jm53 / J * I1
+    c2 = -K * (1 - J) - me * (2.0 / 3.0) * Jm53 * I1
+    c3 = me * al
+    c4 = me * 2 * Jm23
+    c5 = -me * (4.0 / 3.0) * Jm53
+    x, y, z = Dv * dJ, Dv * dIbar, Dv * fe
+    A = _outer(x * (G * c1)[:, None], x)
+    A += _outer(y * (G * c3)[:, None], y)
+    zx = _outer(z * (G * c5)[:, None], x)
+    A += zx
+    A += zx.transpose(0, 2, 1)
+    diag = np.arange(5)
+    A[:, diag, diag] += (G * c4)[:, None] * Dv * Dv
+    # d2J: its six symmetric pairs (i, j) with their entries
+    pairs = (((RR, ZZ), t), ((RR, TT), d), ((RZ, ZR), -t), ((RZ, TT), -c), ((ZR, TT), -b),
+             ((ZZ, TT), a))
+    for (i, j), v in pairs:
+        A[:, i, j] += G * c2 * v * Dv[:, i] * Dv[:, j]
+        A[:, j, i] = A[:, i, j]
+    w = np.zeros_like(f)  # dD/dG f: D' = -1/G^2 on the z column
+    w[:, RZ], w[:, ZZ] = -f[:, RZ] * iG * iG, -f[:, ZZ] * iG * iG
+    d2psi_w = (dJ * (c1 * np.einsum("ni,ni->n", dJ, w))[:, None]
+               + dIbar * (c3 * np.einsum("ni,ni->n", dIbar, w))[:, None]
+               + c5[:, None] * (fe * np.einsum("ni,ni->n", dJ, w)[:, None]
+                                + dJ * np.einsum("ni,ni->n", fe, w)[:, None])
+               + c4[:, None] * w)
+    for (i, j), v in pairs:
+        d2psi_w[:, i] += c2 * v * w[:, j]
+        d2psi_w[:, j] += c2 * v * w[:, i]
+    dDv = np.zeros_like(f)
+    dDv[:, RZ] = dDv[:, ZZ] = -iG * iG
+    dP_dG = P * iG[:, None] + G[:, None] * (dDv * dpsi + Dv * d2psi_w)
+    return psi, P, A, dP_dG
+
+
 def _linear_moduli(mat: FungMaterial) -> np.ndarray:
     """Small-strain stiffness C (5x5) acting on the strain-like 5-vector of displacement gradients.
 
@@ -150,6 +221,19 @@ def linear_stress_and_tangent(h: ngs.CoefficientFunction, growth: ngs.Coefficien
     return energy, P, Ccf, -1.0 * col
 
 
+def linear_arrays(h: np.ndarray, growth: np.ndarray, mat: FungMaterial
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`linear_stress_and_tangent` on arrays of points: (energy (n,), P (n, 5),
+    A (n, 5, 5), dP/dg (n, 5)) from h (n, 5) and the growth eigenstrain (n,)."""
+    C = _linear_moduli(mat)
+    he = h.copy()
+    he[:, ZZ] -= growth
+    P = he @ C
+    n = len(h)
+    return (0.5 * np.einsum("ni,ni->n", P, he), P, np.broadcast_to(C, (n, 5, 5)),
+            np.broadcast_to(-C[:, ZZ], (n, 5)))
+
+
 def fung_cauchy_stress_diag(lam_r: float, lam_t: float, lam_z_e: float, mat: FungMaterial
                             ) -> np.ndarray:
     """Cauchy stress (s_rr, s_tt, s_zz), MPa, of the Fung law for a diagonal F_e (numpy, exact).
@@ -180,5 +264,6 @@ def confined_block_stress(G_zz: float, mat: FungMaterial) -> tuple[float, float]
 
 __all__ = [
     "FungMaterial", "confined_block_stress", "displacement_gradient", "fung_cauchy_stress_diag",
-    "fung_energy_density", "fung_stress_and_tangent", "linear_stress_and_tangent",
+    "fung_arrays", "fung_energy_density", "fung_stress_and_tangent", "linear_arrays",
+    "linear_stress_and_tangent",
 ]

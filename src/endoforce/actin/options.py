@@ -64,6 +64,9 @@ class GrowthOptions:
     #: machine bought <= 8% and after the forces stage cost 3.5x (benchmarks/RESULTS.md)
     threads: int | None = 1
     quadrature: int | None = None  # IntegrationRuleSpace order k (exact to degree 2k); None: order
+    #: "numpy": the forms summed over the integration points by ``actin.assembly`` (default,
+    #: 2-3x faster tangents); "ngsolve": NGSolve's symbolic forms (the same to round-off)
+    assembly: str = "numpy"
     mesh_geometry: str = "hemisphere"  # or "block:WIDTH,HEIGHT,H" (verification only)
     face: str = "slip"  # "slip" (u_r free on the membrane face) or "bonded" (u_r = 0 there)
 
@@ -74,6 +77,8 @@ class GrowthOptions:
             raise ValueError(f"threads={self.threads!r}: use None (TaskManager) or 1 (serial)")
         if self.compile not in ("none", "compile", "realcompile"):
             raise ValueError(f"compile={self.compile!r}: use none, compile or realcompile")
+        if self.assembly not in ("numpy", "ngsolve"):
+            raise ValueError(f"assembly={self.assembly!r}: use numpy or ngsolve")
         if self.face not in FACE_CONDITIONS:
             raise ValueError(f"face={self.face!r}: use one of {', '.join(FACE_CONDITIONS)}")
 

@@ -1,0 +1,93 @@
+"""The numpy point sums of actin/assembly.py against NGSolve's symbolic forms of the same
+energy (GrowthOptions.assembly "numpy" against "ngsolve"), Fung and linear, at a grown state.
+
+Both evaluate the same closed forms at the same integration points, so they must agree to
+round-off: tolerances 1e-12 relative to the largest entry (measured: <= 3e-14).
+"""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from endoforce.actin.forward import GrowthModel, GrowthOptions, Stop, tanh_profile
+from endoforce.actin.material import (
+    FungMaterial,
+    fung_arrays,
+    fung_stress_and_tangent,
+)
+from endoforce.params import Params
+
+COARSE = GrowthOptions(order=2, h_face_nm=8.0, h_far_nm=30.0)
+RTOL = 1e-12
+
+
+def _bodies(linear: bool):
+    """A numpy-assembled and an NGSolve-assembled body at the same grown state."""
+    options = dataclasses.replace(COARSE, linear=linear)
+    model = GrowthModel(Params(), options)
+    stop = Stop(t=1.0) if linear else Stop(t=1.5)
+    state = model.solve(tanh_profile(), stop).state
+    other = GrowthModel(Params(), dataclasses.replace(options, assembly="ngsolve"))
+    for body in (model.body, other.body):
+        body.load(state.u, state.q)
+    return model.body, other.body
+
+
+@pytest.fixture(scope="module", params=[False, True], ids=["fung", "linear"])
+def bodies(request):
+    return _bodies(request.param)
+
+
+def _close(a, b):
+    a, b = np.asarray(a), np.asarray(b)
+    return np.max(np.abs(a - b)) <= RTOL * np.max(np.abs(b))
+
+
+def test_energy_and_residual_agree(bodies):
+    fast, ref = bodies
+    assert abs(fast.energy() - ref.energy()) <= RTOL * abs(ref.energy())
+    assert _close(fast.assemble_residual().copy(), ref.assemble_residual().copy())
+
+
+def test_tangent_fills_the_same_matrix(bodies):
+    fast, ref = bodies
+    fast._assemble_tangent()
+    ref._assemble_tangent()
+    assert _close(fast.tangent.mat.AsVector().FV().NumPy(),
+                  ref.tangent.mat.AsVector().FV().NumPy())
+
+
+def test_growth_derivative_columns_and_rate_agree(bodies):
+    fast, ref = bodies
+    assert _close(fast.dresidual_matrix().toarray(), ref.dresidual_matrix().toarray())
+    dq = np.random.default_rng(3).standard_normal(fast.q_np.size)
+    for body in (fast, ref):
+        assert body.factorise()
+    assert _close(fast.tangent_rate(dq), ref.tangent_rate(dq))
+
+
+def test_fung_arrays_equal_the_coefficient_functions():
+    """fung_arrays at random deformations and growth equals the CF closed forms, point by
+    point (NGSolve evaluates a constant CF anywhere on a mesh)."""
+    import ngsolve as ngs
+    from netgen.geom2d import unit_square
+
+    mat = FungMaterial(0.3, 0.08, 2.5)
+    rng = np.random.default_rng(7)
+    f = np.array([1.0, 0.0, 0.0, 1.0, 1.0]) + 0.2 * rng.standard_normal((6, 5))
+    G = 1.0 + 0.5 * rng.random(6)
+    psi, P, A, dP = fung_arrays(f, G, mat)
+    mesh = ngs.Mesh(unit_square.GenerateMesh(maxh=1.0))  # kept alive: points refer to it
+    point = mesh(0.3, 0.3)
+    for n in range(len(G)):
+        Pc, Ac, dPc = fung_stress_and_tangent(ngs.CF(tuple(f[n])), ngs.CF(G[n]), mat)
+        assert _close(P[n], np.asarray(Pc(point)).ravel())
+        assert _close(A[n], np.asarray(Ac(point)).reshape(5, 5))
+        assert _close(dP[n], np.asarray(dPc(point)).ravel())
+    assert np.all(np.isfinite(psi))
+
+
+def test_unknown_assembly_is_refused():
+    with pytest.raises(ValueError, match="assembly"):
+        GrowthOptions(assembly="fortran")
