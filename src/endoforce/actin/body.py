@@ -227,9 +227,9 @@ class GrowthBody:
         self.q_np[:] = q
 
     # ------------------------------------------------------------------ assembly
-    def _response(self, tangent: bool) -> tuple[np.ndarray, ...]:
-        """(Psi, P, A, dP/dq) at the integration points of the current state (numpy
-        assembly); A and dP/dq are None without ``tangent`` (Fung law)."""
+    def _response(self, derivatives: int) -> tuple[np.ndarray, ...]:
+        """(Psi, P, A, dP/dq) at the integration points of the current state (numpy assembly),
+        up to the given derivative order (0: Psi only, 1: Psi and P, 2: all)."""
         h = self._points.gradient(self.u_np)
         growth = self.q_np * self._depth_ip
         if self.options.linear:
@@ -238,13 +238,16 @@ class GrowthBody:
         h[:, 0] += 1.0
         h[:, 3] += 1.0
         h[:, 4] += 1.0
-        psi, P, A, dP_dG = fung_arrays(h, 1.0 + growth, self.material, tangent=tangent)
-        return psi, P, A, None if dP_dG is None else dP_dG * self._depth_ip[:, None]
+        out = fung_arrays(h, 1.0 + growth, self.material, derivatives=derivatives)
+        if derivatives < 2:
+            return out
+        psi, P, A, dP_dG = out
+        return psi, P, A, dP_dG * self._depth_ip[:, None]
 
     def energy(self) -> float:
         """Total stored energy of the current state (2 pi R weighted)."""
         if self._points is not None:
-            return self._points.integrate(self._response(tangent=False)[0])
+            return self._points.integrate(self._response(0)[0])
         return float(ngs.Integrate(self._energy_cf * self.dx, self.mesh))
 
     def assemble_residual(self) -> np.ndarray:
@@ -253,12 +256,12 @@ class GrowthBody:
             self.residual.Assemble()
             return self.residual.vec.FV().NumPy()
         out = self.residual.vec.FV().NumPy()
-        self._points.vector(self._response(tangent=False)[1], out)
+        self._points.vector(self._response(1)[1], out)
         return out
 
     def _assemble_tangent(self) -> None:
         if self._points is not None:
-            self._points.matrix(self._response(tangent=True)[2])
+            self._points.matrix(self._response(2)[2])
         else:
             self.tangent.Assemble()
 
@@ -318,7 +321,7 @@ class GrowthBody:
             return None
         if self._points is not None:
             rhs = self.dresidual.vec.FV().NumPy()
-            self._points.vector(self._response(tangent=True)[3] * dq[:, None], rhs)
+            self._points.vector(self._response(2)[3] * dq[:, None], rhs)
         else:
             self.dq.vec.FV().NumPy()[:] = dq
             self.dresidual.Assemble()
@@ -332,7 +335,7 @@ class GrowthBody:
         import scipy.sparse as sp
 
         if self._points is not None:
-            return self._points.columns(self._response(tangent=True)[3])
+            return self._points.columns(self._response(2)[3])
         if self._dresidual_matrix is None:
             dqt = self.irs.TrialFunction()
             hv = displacement_gradient(self.V.TestFunction(), ngs.x)

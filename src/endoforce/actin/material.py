@@ -122,13 +122,13 @@ def _outer(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a[..., :, None] * b[..., None, :]
 
 
-def fung_arrays(f: np.ndarray, G: np.ndarray, mat: FungMaterial, *, tangent: bool = True
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
+def fung_arrays(f: np.ndarray, G: np.ndarray, mat: FungMaterial, *, derivatives: int = 2
+                ) -> tuple[np.ndarray, ...]:
     """The closed forms of :func:`fung_energy_density` and :func:`fung_stress_and_tangent` on
     arrays of points: (Psi (n,), P (n, 5), A (n, 5, 5), dP/dG (n, 5)) from f (n, 5), G (n,).
 
     The same formulas as the CFs, written for numpy so that ``actin.assembly`` evaluates them
-    at all integration points at once; ``tangent=False`` skips A and dP/dG (None). The tests
+    at all integration points at once; ``derivatives`` 0 returns (Psi,), 1 (Psi, P). The tests
     check both forms against each other to round-off.
     """
     K, mu, al = mat.K_mpa, mat.mu_mpa, mat.alpha
@@ -147,10 +147,12 @@ def fung_arrays(f: np.ndarray, G: np.ndarray, mat: FungMaterial, *, tangent: boo
     dIbar = Jm23[:, None] * 2 * fe - ((2.0 / 3.0) * Jm53 * I1)[:, None] * dJ
     e = np.exp(al * (Ibar - 3))
     psi = G * ((K / 2) * (1 - J) ** 2 + mu / (2 * al) * (e - 1))
+    if derivatives == 0:
+        return (psi,)
     dpsi = (-K * (1 - J))[:, None] * dJ + (mu / 2 * e)[:, None] * dIbar
     P = G[:, None] * Dv * dpsi
-    if not tangent:
-        return psi, P, None, None
+    if derivatives == 1:
+        return psi, P
     # psi'' = c1 dJ dJ + c3 dIbar dIbar + c5 (fe dJ + dJ fe) + c4 I + c2 d2J (the terms of
     # d2Ibar collected), and A = G D psi'' D with D folded into the vectors
     me = mu / 2 * e
