@@ -6,14 +6,15 @@ ndof x n_ip matrix (``GrowthBody.dresidual_matrix``), so all right-hand sides ar
 product with the basis at the integration points; one factorisation of the tangent serves all
 back-solves (forward sensitivities: n_basis solves, where an adjoint would need one per output
 point, ~25x more here); the reaction derivative K du/dc_j + dr/dq phi_j gives
-d f_ref / dc_j, and the spatial frame adds the stretch and the sliding of the face.
+d f_ref / dc_j, and the spatial frame adds the stretch and the sliding of the face. Every step
+takes all columns at once: the face rows of K, the face mass solve and the face samples are
+matrix products (``traction.FaceSampling``), with no NGSolve evaluation per column.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 
-import ngsolve as ngs
 import numpy as np
 
 from endoforce.actin.body import GrowthBody
@@ -23,34 +24,46 @@ from endoforce.actin.traction import FaceRecovery
 Profile = Callable[[np.ndarray], np.ndarray]
 
 
+def _interp_weights(xi: np.ndarray, xp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(k, s): linear interpolation at xi between xp[k] and xp[k + 1] with weight s, constant
+    beyond the ends (as ``np.interp``); column j of interp(xi; xp, fp) is
+    (1 - s) fp[k, j] + s fp[k + 1, j] for all columns at once."""
+    k = np.clip(np.searchsorted(xp, xi, side="right") - 1, 0, len(xp) - 2)
+    s = np.clip((xi - xp[k]) / (xp[k + 1] - xp[k]), 0.0, 1.0)
+    return k, s
+
+
 def _spatial_derivative(body: GrowthBody, recovery: FaceRecovery, result: GrowthResult,
-                        dgf: ngs.GridFunction, dreact: np.ndarray,
-                        stretches: tuple[np.ndarray, np.ndarray]
-                        ) -> tuple[np.ndarray, np.ndarray]:
-    """(d f_sim(x_i)/dc at fixed grid points x_i = result.r_nm, d u_r/dc at the face samples):
-    the exact derivative of the forward map f_i = interp(x_i; x_k(c), f_sp_k(c)) (the face
-    slides with c); ``stretches``: (lambda_r, lambda_theta) of the state at the face samples."""
-    _, df_ref, dur_c, ddur_c = recovery.face_fields(dgf, dreact)
+                        df_ref: np.ndarray, dur_c: np.ndarray, ddur_c: np.ndarray,
+                        stretches: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """d f_sim(x_i)/dc at fixed grid points x_i = result.r_nm for all columns at once: the
+    exact derivative of the forward map f_i = interp(x_i; x_k(c), f_sp_k(c)) (the face slides
+    with c). ``df_ref``, ``dur_c``, ``ddur_c``: d f_ref, d u_r and d (du_r/dR) by c at the face
+    samples, (n_samples, n_basis); ``stretches``: (lambda_r, lambda_theta) of the state there."""
     R = recovery.R
+    xi = result.r_nm
     if body.options.linear:
-        return np.interp(result.r_nm, R, df_ref, right=0.0) * (result.r_nm <= R[-1]), dur_c
-    lam_r, lam_t = stretches
-    safe_R = np.where(R > 0, R, 1.0)
+        k, s = _interp_weights(xi, R)
+        dfi = (1 - s)[:, None] * df_ref[k] + s[:, None] * df_ref[k + 1]
+        dfi[xi > R[-1]] = 0.0
+        return dfi
+    lam_r, lam_t = (a[:, None] for a in stretches)
+    safe_R = np.where(R > 0, R, 1.0)[:, None]
     dlam_r = ddur_c
-    dlam_t = np.where(R > 0, dur_c / safe_R, ddur_c)
+    dlam_t = np.where(R[:, None] > 0, dur_c / safe_R, ddur_c)
     Js = lam_r * lam_t
-    f_ref = result.face_f_ref_mpa
+    f_ref = result.face_f_ref_mpa[:, None]
     df_sp = df_ref / Js - f_ref * (dlam_r * lam_t + lam_r * dlam_t) / Js ** 2
     x = result.face_x_nm
     f_sp = result.face_f_mpa
-    xi = result.r_nm
     k = np.clip(np.searchsorted(x, xi, side="right") - 1, 0, len(x) - 2)
-    dxk = x[k + 1] - x[k]
-    s = (xi - x[k]) / dxk
-    ds = (-dur_c[k] * dxk - (xi - x[k]) * (dur_c[k + 1] - dur_c[k])) / dxk ** 2
-    dfi = (1 - s) * df_sp[k] + s * df_sp[k + 1] + (f_sp[k + 1] - f_sp[k]) * ds
+    dxk = (x[k + 1] - x[k])[:, None]
+    offset = (xi - x[k])[:, None]
+    s = offset / dxk
+    ds = (-dur_c[k] * dxk - offset * (dur_c[k + 1] - dur_c[k])) / dxk ** 2
+    dfi = (1 - s) * df_sp[k] + s * df_sp[k + 1] + (f_sp[k + 1] - f_sp[k])[:, None] * ds
     dfi[(xi > x[-1]) | (xi < x[0])] = 0.0
-    return dfi, dur_c
+    return dfi
 
 
 def traction_sensitivity(body: GrowthBody, recovery: FaceRecovery, result: GrowthResult,
@@ -80,34 +93,23 @@ def traction_sensitivity(body: GrowthBody, recovery: FaceRecovery, result: Growt
     if frame not in ("spatial", "reference"):
         raise ValueError(f"frame={frame!r}: use 'spatial' or 'reference'")
     with body.threads():
-        body.assemble_residual()
         if not (newton_tangent and body.factorised_near_here()) and not body.ensure_factorised():
             raise GrowthConvergenceError("singular tangent at the given state", result)
         # every right-hand side at once: dr/dq (one mixed-form assembly) times the basis
         phi = np.column_stack([body.eval_profile(b, f"basis[{j}]") for j, b in enumerate(basis)])
         rhs = np.asarray(body.dresidual_matrix() @ phi)
         du_dc = -body.solve_tangent_many(rhs)  # one factorisation, a block back-solve
-        dR = body.u.vec.CreateVector()
-        dgf = ngs.GridFunction(body.V)
-        out = np.zeros((len(result.r_nm), len(basis)))
-        dx_face = np.zeros((len(recovery.R), len(basis)))
-        # the state's face stretches: the same for every column
-        vals = np.asarray(ngs.CF((body.u[0], ngs.Grad(body.u)[0, 0]))(recovery.pts))
-        stretches = recovery.stretches(vals[:, 0], vals[:, 1])
-        for j in range(len(basis)):
-            dgf.vec.FV().NumPy()[:] = du_dc[:, j]
-            dR.data = body.tangent.mat * dgf.vec
-            react = dR.FV().NumPy()[recovery.face_dofs] + rhs[recovery.face_dofs, j]
-            if frame == "spatial":
-                out[:, j], dur_c = _spatial_derivative(body, recovery, result, dgf, react,
-                                                       stretches)
-                if with_face and not body.options.linear:
-                    dx_face[:, j] = dur_c
-            else:
-                if with_face and not body.options.linear:
-                    dx_face[:, j] = np.asarray(dgf(recovery.pts))[:, 0]
-                _, df_ref, _, _ = recovery.face_fields(dgf, react)
-                col = np.interp(result.r_nm, recovery.R, df_ref)
-                col[result.r_nm > body.face_length_nm] = 0.0
-                out[:, j] = col
-    return (out, dx_face) if with_face else out
+        # the reaction derivative K du/dc + dr/dc at the face dofs, then every column's face
+        # fields: sparse products with the face sampling matrices (traction.FaceSampling)
+        react = recovery.reaction_rows() @ du_dc + rhs[recovery.face_dofs]
+        _, df_ref, dur_c, ddur_c = recovery.face_fields_many(du_dc, react)
+        if frame == "spatial":
+            stretches = recovery.stretches(*recovery.displacement_samples(body.u_np))
+            out = _spatial_derivative(body, recovery, result, df_ref, dur_c, ddur_c, stretches)
+        else:
+            k, s = _interp_weights(result.r_nm, recovery.R)
+            out = (1 - s)[:, None] * df_ref[k] + s[:, None] * df_ref[k + 1]
+            out[result.r_nm > body.face_length_nm] = 0.0
+    if not with_face:
+        return out
+    return out, (np.zeros_like(dur_c) if body.options.linear else dur_c)
