@@ -91,3 +91,10 @@ def test_fung_arrays_equal_the_coefficient_functions():
 def test_unknown_assembly_is_refused():
     with pytest.raises(ValueError, match="assembly"):
         GrowthOptions(assembly="fortran")
+
+
+def test_strain_diagnostics_agree(bodies):
+    """min J_e, the peak strain and where it is: numpy at the points against NGSolve's CFs."""
+    fast, ref = bodies
+    assert np.allclose(fast.diagnostics(), ref.diagnostics(), rtol=RTOL, atol=0.0)
+    assert np.allclose(fast.peak_strain_location(), ref.peak_strain_location(), rtol=RTOL)

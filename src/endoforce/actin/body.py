@@ -69,8 +69,11 @@ def _compiler(mode: str) -> Callable[[ngs.CoefficientFunction], ngs.CoefficientF
     return real
 
 
-def _diagnostic_cfs(h, Fe, growth, cmp):
-    """CFs for J_e and the max principal elastic strain at a point."""
+def _strain_measures(h, Fe, growth, sqrt, select):
+    """(J_e, max principal elastic strain) at a point, from h (linear mode: small strain of
+    u minus the growth eigenstrain) or from F_e (Green-Lagrange strain of F_e). Generic in its
+    algebra: NGSolve CFs or numpy arrays of the integration points, with ``sqrt`` and
+    ``select(x, above, below)`` (``above`` where x > 0) of that algebra."""
     if Fe is None:
         err, erz, ezz, ett = h[0], (h[1] + h[2]) / 2, h[3] - growth, h[4]
         Je = 1 + err + ezz + ett
@@ -82,9 +85,16 @@ def _diagnostic_cfs(h, Fe, growth, cmp):
         erz = (a * b + c * d) / 2
         ett = (t * t - 1) / 2
     mean = (err + ezz) / 2
-    rad = ngs.sqrt(((err - ezz) / 2) ** 2 + erz * erz)
-    strain = ngs.IfPos(ngs.IfPos(ngs.sqrt(ett * ett) - ngs.sqrt(mean * mean) - rad, 1, 0) - 0.5,
-                       ngs.sqrt(ett * ett), ngs.sqrt(mean * mean) + rad)
+    rad = sqrt(((err - ezz) / 2) ** 2 + erz * erz)
+    return Je, select(sqrt(ett * ett) - sqrt(mean * mean) - rad, sqrt(ett * ett),
+                      sqrt(mean * mean) + rad)
+
+
+def _diagnostic_cfs(h, Fe, growth, cmp):
+    """CFs for J_e and the max principal elastic strain at a point."""
+    def select(x, above, below):
+        return ngs.IfPos(ngs.IfPos(x, 1, 0) - 0.5, above, below)
+    Je, strain = _strain_measures(h, Fe, growth, ngs.sqrt, select)
     return cmp(Je), cmp(strain)
 
 
@@ -354,15 +364,32 @@ class GrowthBody:
         gf.Set(cf)
         return gf.vec.FV().NumPy().copy()
 
+    def _strain_at_ip(self) -> tuple[np.ndarray, np.ndarray]:
+        """(J_e, max principal elastic strain) at every integration point."""
+        if self._points is None:
+            return self._at_ip(self._Je_cf), self._at_ip(self._strain_cf)
+        h = self._points.gradient(self.u_np)
+        growth = self.q_np * self._depth_ip
+        Fe = None
+        if not self.options.linear:
+            Fe = h.T.copy()
+            Fe[0] += 1.0
+            Fe[3] += 1.0
+            Fe[4] += 1.0
+            Fe[1] /= 1.0 + growth
+            Fe[3] /= 1.0 + growth
+        return _strain_measures(h.T, Fe, growth, np.sqrt,
+                                lambda x, above, below: np.where(x > 0, above, below))
+
     def diagnostics(self) -> tuple[float, float]:
         """(min J_e, max principal elastic strain) over the integration points."""
-        return float(np.min(self._at_ip(self._Je_cf))), float(np.max(self._at_ip(
-            self._strain_cf)))
+        Je, strain = self._strain_at_ip()
+        return float(np.min(Je)), float(np.max(strain))
 
     def peak_strain_location(self) -> tuple[float, float, float]:
         """(max principal elastic strain, its reference R, Z in nm) over the integration
         points: where the network is strained most (docs/referee.md)."""
-        strain = self._at_ip(self._strain_cf)
+        strain = self._strain_at_ip()[1]
         k = int(np.argmax(strain))
         return float(strain[k]), float(self.R_ip[k]), float(self.Z_ip[k])
 
