@@ -248,7 +248,10 @@ class GrowthBody:
         h[:, 0] += 1.0
         h[:, 3] += 1.0
         h[:, 4] += 1.0
-        out = fung_arrays(h, 1.0 + growth, self.material, derivatives=derivatives)
+        # a trial state with J_e <= 0 gives NaN or inf here, which Newton's line search reads as
+        # a failed trial (as NGSolve's forms do, silently): no warning for the user
+        with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+            out = fung_arrays(h, 1.0 + growth, self.material, derivatives=derivatives)
         if derivatives < 2:
             return out
         psi, P, A, dP_dG = out
