@@ -1,6 +1,7 @@
 """Start-up cost of the command line (issue 11): fresh processes, old sources against new.
 
-Each case is one fresh ``python -m endoforce.cli ...`` process: ``--help``, ``forces`` and
+Each case is one fresh ``python -m endoforce.entry ...`` process (the ``endoforce`` console
+command; ``endoforce.cli`` in trees before it): ``--help``, ``forces`` and
 ``growth`` on the baseline, with and without ``--no-figures`` (into a temporary --out). Each
 ``--pythonpath`` is a source tree (e.g. ``/tmp/base11/src`` from ``git archive 2ac535f src``,
 and ``src``); the trees are run alternately, case by case, ``--repeats`` times, so that the load
@@ -43,7 +44,10 @@ DEFAULT_CASES = "help,forces,forces-nofig,growth,growth-nofig"
 def run_once(pythonpath: str, args: list[str]) -> tuple[float, float] | None:
     """(wall s, CPU s) of one fresh process, or None when it fails (e.g. an unknown option)."""
     with tempfile.TemporaryDirectory() as tmp:
-        argv = [sys.executable, "-m", "endoforce.cli", *(tmp if a == "OUT" else a for a in args)]
+        # the console command's module where the tree has one (endoforce.entry), else the CLI
+        module = ("endoforce.entry" if (Path(pythonpath) / "endoforce" / "entry.py").exists()
+                  else "endoforce.cli")
+        argv = [sys.executable, "-m", module, *(tmp if a == "OUT" else a for a in args)]
         env = {**os.environ, "PYTHONPATH": str(Path(pythonpath).resolve())}
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()

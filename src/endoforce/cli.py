@@ -6,7 +6,6 @@ command writes and its summary.json are defined there, not here.
 
 from __future__ import annotations
 
-import sys
 import traceback
 from collections.abc import Callable
 from pathlib import Path
@@ -441,9 +440,5 @@ def info() -> None:
         typer.echo(line)
 
 
-def main() -> None:  # pragma: no cover - console-script entry
+if __name__ == "__main__":  # pragma: no cover - the console command is endoforce.entry:main
     app()
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(app())
