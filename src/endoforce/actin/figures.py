@@ -23,7 +23,11 @@ def growth_figure(result: GrowthResult) -> Figure:
     net = result.network
     if net is None:
         raise ValueError("this GrowthResult has no network snapshot (solved with network=False)")
-    fig = Figure(figsize=(15, 4.6), layout="constrained")
+    # fixed margins instead of constrained layout: this is the slowest figure of `endoforce run`
+    # (drawn last, after the fit) and the layout engine was half of its drawing time; the
+    # tests check that nothing is clipped or overlaps (tests/actin/test_figure_layout.py)
+    fig = Figure(figsize=(15, 4.6))
+    fig.subplots_adjust(left=0.05, right=0.99, bottom=0.11, top=0.93, wspace=0.28)
     axes = fig.subplots(1, 3)
     flipped = mtri.Triangulation(net.x_nm, -net.depth_nm, net.triangles)
     for ax, vals, cmap, label in ((axes[0], net.G_zz, "viridis", "growth G_zz"),
