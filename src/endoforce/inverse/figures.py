@@ -1,7 +1,9 @@
 """Figures of an inversion (the paper's Figs. 7-9): g(R), and f_sim against f_target.
 
 Built with ``matplotlib.figure.Figure`` (no pyplot, no backend switch); each function returns
-the Figure for the caller to save or restyle.
+the Figure for the caller to save or restyle. No layout engine: ``inverse.io`` saves them with
+``bbox_inches="tight"``, which already takes in every label (a ``tight_layout`` before it drew
+each figure once more for nothing, 0.05-0.1 s).
 """
 
 from __future__ import annotations
@@ -27,7 +29,6 @@ def plot_growth_profile(result: InversionResult) -> Figure:
     ax.set_ylabel("normalised growth g")
     ax.set_title(f"growth profile ({result.method}, mu_A = {result.mu_A_mpa * 1e3:.0f} kPa)")
     ax.legend(fontsize=8, loc="lower right")
-    fig.tight_layout()
     return fig
 
 
@@ -51,5 +52,4 @@ def plot_force_fit(result: InversionResult) -> Figure:
     ax.set_xlabel("r (nm)")
     ax.set_ylabel(f"force density ({unit})")
     ax.legend(fontsize=8)
-    fig.tight_layout()
     return fig
