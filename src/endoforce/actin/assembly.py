@@ -73,6 +73,8 @@ class PointAssembly:
                                shape=(n_ip, ndof))
             B[:, k, :] = np.asarray(mk[rows, self.dofs.ravel()]).reshape(n_ip, n_loc)
         self.B = B / w[:, None, None]
+        if np.array_equal(self.order, np.arange(n_ip)):
+            self.order = slice(None)  # NGSolve numbers the points element by element
         self._Bt_el = self.B[self.order].reshape(n_el, -1, n_loc)  # (n_el, n_q * 5, n_loc)
         self._storage = _storage_map(matrix, self.el_dofs)
         self._n_vals = len(np.asarray(matrix.AsVector().FV().NumPy()))

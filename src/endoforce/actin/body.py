@@ -237,13 +237,15 @@ class GrowthBody:
         self.q_np[:] = q
 
     # ------------------------------------------------------------------ assembly
-    def _response(self, derivatives: int) -> tuple[np.ndarray, ...]:
+    def _response(self, derivatives: int, *, tangent: bool = True, growth: bool = True
+                  ) -> tuple[np.ndarray | None, ...]:
         """(Psi, P, A, dP/dq) at the integration points of the current state (numpy assembly),
-        up to the given derivative order (0: Psi only, 1: Psi and P, 2: all)."""
+        up to the given derivative order (0: Psi only, 1: Psi and P, 2: all; ``tangent`` /
+        ``growth`` False leave A / dP/dq out, None, in the Fung law)."""
         h = self._points.gradient(self.u_np)
-        growth = self.q_np * self._depth_ip
+        growth_ip = self.q_np * self._depth_ip
         if self.options.linear:
-            psi, P, A, dP_dg = linear_arrays(h, growth, self.material)
+            psi, P, A, dP_dg = linear_arrays(h, growth_ip, self.material)
             return psi, P, A, dP_dg * self._depth_ip[:, None]
         h[:, 0] += 1.0
         h[:, 3] += 1.0
@@ -251,8 +253,9 @@ class GrowthBody:
         # a trial state with J_e <= 0 gives NaN or inf here, which Newton's line search reads as
         # a failed trial (as NGSolve's forms do, silently): no warning for the user
         with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
-            out = fung_arrays(h, 1.0 + growth, self.material, derivatives=derivatives)
-        if derivatives < 2:
+            out = fung_arrays(h, 1.0 + growth_ip, self.material, derivatives=derivatives,
+                              tangent=tangent, growth=growth)
+        if derivatives < 2 or out[3] is None:
             return out
         psi, P, A, dP_dG = out
         return psi, P, A, dP_dG * self._depth_ip[:, None]
@@ -274,7 +277,7 @@ class GrowthBody:
 
     def _assemble_tangent(self) -> None:
         if self._points is not None:
-            self._points.matrix(self._response(2)[2])
+            self._points.matrix(self._response(2, growth=False)[2])
         else:
             self.tangent.Assemble()
 
@@ -334,7 +337,7 @@ class GrowthBody:
             return None
         if self._points is not None:
             rhs = self.dresidual.vec.FV().NumPy()
-            self._points.vector(self._response(2)[3] * dq[:, None], rhs)
+            self._points.vector(self._response(2, tangent=False)[3] * dq[:, None], rhs)
         else:
             self.dq.vec.FV().NumPy()[:] = dq
             self.dresidual.Assemble()
@@ -348,7 +351,7 @@ class GrowthBody:
         import scipy.sparse as sp
 
         if self._points is not None:
-            return self._points.columns(self._response(2)[3])
+            return self._points.columns(self._response(2, tangent=False)[3])
         if self._dresidual_matrix is None:
             dqt = self.irs.TrialFunction()
             hv = displacement_gradient(self.V.TestFunction(), ngs.x)

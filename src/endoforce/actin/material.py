@@ -122,13 +122,14 @@ def _outer(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a[..., :, None] * b[..., None, :]
 
 
-def fung_arrays(f: np.ndarray, G: np.ndarray, mat: FungMaterial, *, derivatives: int = 2
-                ) -> tuple[np.ndarray, ...]:
+def fung_arrays(f: np.ndarray, G: np.ndarray, mat: FungMaterial, *, derivatives: int = 2,
+                tangent: bool = True, growth: bool = True) -> tuple[np.ndarray | None, ...]:
     """The closed forms of :func:`fung_energy_density` and :func:`fung_stress_and_tangent` on
     arrays of points: (Psi (n,), P (n, 5), A (n, 5, 5), dP/dG (n, 5)) from f (n, 5), G (n,).
 
     The same formulas as the CFs, written for numpy so that ``actin.assembly`` evaluates them
-    at all integration points at once; ``derivatives`` 0 returns (Psi,), 1 (Psi, P). The tests
+    at all integration points at once; ``derivatives`` 0 returns (Psi,), 1 (Psi, P); with 2,
+    ``tangent=False`` or ``growth=False`` skips A or dP/dG (None in their place). The tests
     check both forms against each other to round-off.
     """
     K, mu, al = mat.K_mpa, mat.mu_mpa, mat.alpha
@@ -161,33 +162,36 @@ def fung_arrays(f: np.ndarray, G: np.ndarray, mat: FungMaterial, *, derivatives:
     c3 = me * al
     c4 = me * 2 * Jm23
     c5 = -me * (4.0 / 3.0) * Jm53
-    x, y, z = Dv * dJ, Dv * dIbar, Dv * fe
-    A = _outer(x * (G * c1)[:, None], x)
-    A += _outer(y * (G * c3)[:, None], y)
-    zx = _outer(z * (G * c5)[:, None], x)
-    A += zx
-    A += zx.transpose(0, 2, 1)
-    diag = np.arange(5)
-    A[:, diag, diag] += (G * c4)[:, None] * Dv * Dv
     # d2J: its six symmetric pairs (i, j) with their entries
     pairs = (((RR, ZZ), t), ((RR, TT), d), ((RZ, ZR), -t), ((RZ, TT), -c), ((ZR, TT), -b),
              ((ZZ, TT), a))
-    for (i, j), v in pairs:
-        A[:, i, j] += G * c2 * v * Dv[:, i] * Dv[:, j]
-        A[:, j, i] = A[:, i, j]
-    w = np.zeros_like(f)  # dD/dG f: D' = -1/G^2 on the z column
-    w[:, RZ], w[:, ZZ] = -f[:, RZ] * iG * iG, -f[:, ZZ] * iG * iG
-    d2psi_w = (dJ * (c1 * np.einsum("ni,ni->n", dJ, w))[:, None]
-               + dIbar * (c3 * np.einsum("ni,ni->n", dIbar, w))[:, None]
-               + c5[:, None] * (fe * np.einsum("ni,ni->n", dJ, w)[:, None]
-                                + dJ * np.einsum("ni,ni->n", fe, w)[:, None])
-               + c4[:, None] * w)
-    for (i, j), v in pairs:
-        d2psi_w[:, i] += c2 * v * w[:, j]
-        d2psi_w[:, j] += c2 * v * w[:, i]
-    dDv = np.zeros_like(f)
-    dDv[:, RZ] = dDv[:, ZZ] = -iG * iG
-    dP_dG = P * iG[:, None] + G[:, None] * (dDv * dpsi + Dv * d2psi_w)
+    A = dP_dG = None
+    if tangent:
+        x, y, z = Dv * dJ, Dv * dIbar, Dv * fe
+        A = _outer(x * (G * c1)[:, None], x)
+        A += _outer(y * (G * c3)[:, None], y)
+        zx = _outer(z * (G * c5)[:, None], x)
+        A += zx
+        A += zx.transpose(0, 2, 1)
+        diag = np.arange(5)
+        A[:, diag, diag] += (G * c4)[:, None] * Dv * Dv
+        for (i, j), v in pairs:
+            A[:, i, j] += G * c2 * v * Dv[:, i] * Dv[:, j]
+            A[:, j, i] = A[:, i, j]
+    if growth:
+        w = np.zeros_like(f)  # dD/dG f: D' = -1/G^2 on the z column
+        w[:, RZ], w[:, ZZ] = -f[:, RZ] * iG * iG, -f[:, ZZ] * iG * iG
+        d2psi_w = (dJ * (c1 * np.einsum("ni,ni->n", dJ, w))[:, None]
+                   + dIbar * (c3 * np.einsum("ni,ni->n", dIbar, w))[:, None]
+                   + c5[:, None] * (fe * np.einsum("ni,ni->n", dJ, w)[:, None]
+                                    + dJ * np.einsum("ni,ni->n", fe, w)[:, None])
+                   + c4[:, None] * w)
+        for (i, j), v in pairs:
+            d2psi_w[:, i] += c2 * v * w[:, j]
+            d2psi_w[:, j] += c2 * v * w[:, i]
+        dDv = np.zeros_like(f)
+        dDv[:, RZ] = dDv[:, ZZ] = -iG * iG
+        dP_dG = P * iG[:, None] + G[:, None] * (dDv * dpsi + Dv * d2psi_w)
     return psi, P, A, dP_dG
 
 
