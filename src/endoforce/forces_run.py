@@ -122,18 +122,20 @@ class ForcesRun:
             b = self.balance
             others = [("$f_A$ spring bed", self.spring)] if self.spring is not None else []
             jobs += [job(f"{plots}:profile_figure", b.shape, self.mean_profile,
-                         self.poly_fit_max_nm, path=out / "profile.png"),
-                     job(f"{plots}:coat_figure", b, path=out / "coat_force.png"),
-                     job(f"{plots}:forces_figure", b, others, path=out / "forces.png")]
+                         self.poly_fit_max_nm, path=out / "profile.png", bbox_inches="tight"),
+                     job(f"{plots}:coat_figure", b, path=out / "coat_force.png",
+                         bbox_inches="tight"),
+                     job(f"{plots}:forces_figure", b, others, path=out / "forces.png",
+                         bbox_inches="tight")]
         else:
             if self.any_depth.mean is not None:
                 jobs.append(job(f"{deep}:meridian_fit_figure", self.any_depth.mean,
-                                path=out / "meridian_profile.png"))
+                                path=out / "meridian_profile.png", bbox_inches="tight"))
             jobs.append(job(f"{deep}:forces_along_s_figure", self.any_depth.balance,
-                            path=out / "forces_along_s.png"))
+                            path=out / "forces_along_s.png", bbox_inches="tight"))
         if self.any_depth is not None:
             jobs.append(job(f"{deep}:membrane_force_figure", self.any_depth.balance,
-                            path=out / "membrane_force.png"))
+                            path=out / "membrane_force.png", bbox_inches="tight"))
         return jobs
 
     def write_vtk(self, out_dir: str | Path, *, progress: Progress = quiet) -> list[Path]:

@@ -126,8 +126,15 @@ PNG_COMPRESS_LEVEL = 1
 
 
 def save(fig: Figure, path: str | Path, dpi: int = 150, **savefig_kwargs: Any) -> Path:
-    """Write ``fig`` as PNG (figures here are plain ``Figure`` objects: no pyplot state)."""
+    """Write ``fig`` as PNG (figures here are plain ``Figure`` objects: no pyplot state).
+
+    With ``bbox_inches="tight"`` the figure's layout engine is switched off first: the tight
+    box already takes in every label, and constrained layout would lay the figure out twice
+    more (the forces figures: 0.72 s against 0.95 s for the four, benchmarks/RESULTS.md).
+    """
     path = Path(path)
+    if savefig_kwargs.get("bbox_inches") == "tight":
+        fig.set_layout_engine("none")
     if path.suffix.lower() == ".png":
         savefig_kwargs.setdefault("pil_kwargs", {"compress_level": PNG_COMPRESS_LEVEL})
     fig.savefig(path, dpi=dpi, **savefig_kwargs)

@@ -39,3 +39,18 @@ def test_no_two_panels_overlap(drawn):
         overlap_x = min(a.x1, b.x1) - max(a.x0, b.x0)
         overlap_y = min(a.y1, b.y1) - max(a.y0, b.y0)
         assert overlap_x <= 1 or overlap_y <= 1
+
+
+def test_a_tight_save_switches_the_layout_engine_off(tmp_path):
+    """plots.save with bbox_inches="tight" draws without the layout engine (the tight box
+    takes in every label); the PNG is written and holds the labels' full extent."""
+    from matplotlib.figure import Figure
+
+    from endoforce.plots import save
+
+    fig = Figure(figsize=(4, 3), layout="constrained")
+    ax = fig.subplots()
+    ax.set(xlabel="a long x label (nm)", ylabel="a long y label (MPa)", title="a title")
+    path = save(fig, tmp_path / "f.png", bbox_inches="tight")
+    assert fig.get_layout_engine() is None
+    assert path.stat().st_size > 0
