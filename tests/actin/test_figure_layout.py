@@ -45,6 +45,7 @@ def test_a_tight_save_switches_the_layout_engine_off(tmp_path):
     """plots.save with bbox_inches="tight" draws without the layout engine (the tight box
     takes in every label); the PNG is written and holds the labels' full extent."""
     from matplotlib.figure import Figure
+    from matplotlib.layout_engine import PlaceHolderLayoutEngine
 
     from endoforce.plots import save
 
@@ -52,5 +53,7 @@ def test_a_tight_save_switches_the_layout_engine_off(tmp_path):
     ax = fig.subplots()
     ax.set(xlabel="a long x label (nm)", ylabel="a long y label (MPa)", title="a title")
     path = save(fig, tmp_path / "f.png", bbox_inches="tight")
-    assert fig.get_layout_engine() is None
+    # matplotlib keeps a placeholder (it lays nothing out) where constrained layout was
+    engine = fig.get_layout_engine()
+    assert engine is None or isinstance(engine, PlaceHolderLayoutEngine)
     assert path.stat().st_size > 0
