@@ -147,6 +147,7 @@ def run(params: Params | None = None, *, out_dir: str | Path | None = None,
     from endoforce.actin.options import GrowthOptions
     from endoforce.estimates import all_estimates
     from endoforce.inverse import InversionOptions, invert, write_inversion_outputs
+    from endoforce.inverse.io import inversion_figure_jobs
 
     t0 = time.perf_counter()
     params = Params() if params is None else params
@@ -197,9 +198,16 @@ def run(params: Params | None = None, *, out_dir: str | Path | None = None,
             return replace(result, linear_fit=fit)
 
         progress(f"full-magnitude fit: method {method}, mu_A = {params.mu_A:g} MPa")
+        early = out is not None and figures and worker is not None and worker.background
+
+        def draw_fit_figures(fitted: Any) -> None:
+            """The fit's own two figures, drawn in the background during its regrowth."""
+            worker.draw(inversion_figure_jobs(fitted, out))
+
         try:
             fit = timed("inversion", invert, b.r_nm, b.f_A_mpa, params, method=method,
-                        linear=False, options=options, progress=progress)
+                        linear=False, options=options, progress=progress,
+                        on_fit=draw_fit_figures if early else None)
         except BaseException:
             with contextlib.suppress(Exception):  # keep what the linear fit found on disk
                 finished(with_linear(result))
@@ -208,7 +216,8 @@ def run(params: Params | None = None, *, out_dir: str | Path | None = None,
         if out is not None:
             if worker is not None:  # nothing left to compute: the last figures side by side
                 worker.processes = 2
-            timed("report", write_inversion_outputs, fit, out, figures=figures, worker=worker)
+            timed("report", write_inversion_outputs, fit, out, figures=figures, worker=worker,
+                  fit_figures=not early)
             if vtk:
                 timed("vtk", _write_regrown_vtk, fit, params, options, out, progress)
             if worker is not None:  # report.html embeds every figure

@@ -122,3 +122,19 @@ def test_gauss_newton_pushes_the_network_edge_over_the_uncovered_strip():
                            options=GaussNewtonOptions(smoothness=0.0))
     assert run.state.face_x_nm[-1] >= 100.0
     assert fit_error(R, run.state.f_sim_mpa, f_target, False) < 0.01
+
+
+def test_on_fit_sees_the_fitted_result_before_its_regrowth():
+    """invert's on_fit gets the fit without its reachability check; the final result differs
+    only by that check (what endoforce run draws during the regrowth is the final figure)."""
+    model, _, f_target = _synthetic()
+    seen = []
+    res = invert(R, f_target, Params(), "gauss-newton", forward=model,
+                 options=InversionOptions(start="tanh"), on_fit=seen.append)
+    (early,) = seen
+    assert early.reachable is None and early.regrown is None and early.E_A_regrown is None
+    assert res.reachable is True and res.forward_solves == early.forward_solves + 1
+    for name in ("E_A", "E_A_reference", "hole_radius_nm", "hole_radius_spatial_nm", "t"):
+        assert getattr(early, name) == getattr(res, name)
+    for name in ("g", "f_sim_mpa", "f_sim_ref_mpa", "f_target_mpa"):
+        assert np.array_equal(getattr(early, name), getattr(res, name))

@@ -147,6 +147,7 @@ class _Problem:
     stop: Stop
     say: Say
     started: float
+    on_fit: Callable[[InversionResult], None] | None = None
 
 
 def _fit_paper(p: _Problem) -> InversionResult:
@@ -219,23 +220,6 @@ def _conclude(p: _Problem, method: str, ev: GrowthResult, *, history: tuple[floa
     stopped as ``unreachable`` (its own solves from t = 0 failed, or min J_e collapsed) is
     not regrown again: not reachable, for that reason."""
     r_nm, f_target, linear = p.r_nm, p.f_target, p.linear
-    reachable: bool | None = None
-    min_Je = ev.min_Je
-    regrown = failure = E_A_regrown = None
-    if p.options.check_reachability and not linear and unreachable is not None:
-        reachable, failure = False, f"not regrown: the fit stopped as unreachable ({unreachable})"
-        p.say(f"reachability: NOT reachable ({unreachable}), min J_e {min_Je:.3f}")
-    elif p.options.check_reachability and not linear:
-        solves += 1
-        regrown, failure = _regrow(p, ev, coeffs)
-        if regrown is not None:
-            reachable = bool(regrown.converged and regrown.min_Je > 0)
-            min_Je = min(min_Je, regrown.min_Je)
-            E_A_regrown = fit_error(r_nm, regrown.f_sim_mpa, f_target, linear)
-        else:
-            reachable = False
-        p.say(f"reachability: {'reachable' if reachable else 'NOT reachable'}, "
-              f"min J_e {min_Je:.3f}")
     q = ev.q_on_r
     # shifted to min 0 like the LGT g: a uniform part of q is (nearly) force-free, so only the
     # shape above the minimum is determined by the force
@@ -256,9 +240,32 @@ def _conclude(p: _Problem, method: str, ev: GrowthResult, *, history: tuple[floa
         start=p.start, status=status, message=message,
         elapsed_s=time.perf_counter() - p.started, iterations=iterations,
         forward_solves=solves, jacobians=jacobians, history=tuple(history),
-        reachable=reachable, min_Je=float(min_Je), max_strain=float(ev.max_strain),
-        E_A_regrown=E_A_regrown, coeffs=coeffs, signs=tuple(signs),
-        start_failure=start_failure, regrowth_failure=failure, fit=ev, regrown=regrown)
+        reachable=None, min_Je=float(ev.min_Je), max_strain=float(ev.max_strain),
+        E_A_regrown=None, coeffs=coeffs, signs=tuple(signs),
+        start_failure=start_failure, regrowth_failure=None, fit=ev, regrown=None)
+    if p.on_fit is not None:  # e.g. its figures, drawn while the regrowth runs
+        p.on_fit(result)
+    reachable: bool | None = None
+    min_Je = ev.min_Je
+    regrown = failure = E_A_regrown = None
+    if p.options.check_reachability and not linear and unreachable is not None:
+        reachable, failure = False, f"not regrown: the fit stopped as unreachable ({unreachable})"
+        p.say(f"reachability: NOT reachable ({unreachable}), min J_e {min_Je:.3f}")
+    elif p.options.check_reachability and not linear:
+        solves += 1
+        regrown, failure = _regrow(p, ev, coeffs)
+        if regrown is not None:
+            reachable = bool(regrown.converged and regrown.min_Je > 0)
+            min_Je = min(min_Je, regrown.min_Je)
+            E_A_regrown = fit_error(r_nm, regrown.f_sim_mpa, f_target, linear)
+        else:
+            reachable = False
+        p.say(f"reachability: {'reachable' if reachable else 'NOT reachable'}, "
+              f"min J_e {min_Je:.3f}")
+    result = dataclasses.replace(
+        result, reachable=reachable, min_Je=float(min_Je), E_A_regrown=E_A_regrown,
+        regrowth_failure=failure, regrown=regrown, forward_solves=solves,
+        elapsed_s=time.perf_counter() - p.started)
     p.say(f"{method}: E_A = {result.E_A:.4f} (reference frame {result.E_A_reference:.4f}), "
           f"hole radius {R_half:.1f} nm (spatial {result.hole_radius_spatial_nm:.1f} nm), "
           f"{solves} forward solves, {result.elapsed_s:.1f} s")
@@ -293,7 +300,8 @@ def invert(r_nm: np.ndarray, f_target_mpa: np.ndarray, params: Params,
            method: str = "gauss-newton", *, linear: bool = False,
            options: InversionOptions = InversionOptions(),
            forward: ForwardModel | None = None,
-           progress: Say | None = None) -> InversionResult:
+           progress: Say | None = None,
+           on_fit: Callable[[InversionResult], None] | None = None) -> InversionResult:
     """Growth profile g(R) whose simulated force matches f_target (docs/model.md §8).
 
     Parameters
@@ -309,6 +317,10 @@ def invert(r_nm: np.ndarray, f_target_mpa: np.ndarray, params: Params,
     options : :class:`InversionOptions`.
     forward : a :class:`ForwardModel` (default: the FE growth model on this grid).
     progress : optional callable receiving log lines.
+    on_fit : optional callable receiving the fitted result before its reachability regrowth
+        (``reachable``, ``E_A_regrown``, ``regrown`` and ``regrowth_failure`` not yet set,
+        ``min_Je`` the fit's own): what depends on the fit alone, e.g. its figures, can be
+        done while the regrowth runs (``endoforce run`` draws them then).
 
     Returns
     -------
@@ -329,7 +341,7 @@ def invert(r_nm: np.ndarray, f_target_mpa: np.ndarray, params: Params,
                        options=options, start=start,
                        g0=_start_profile(start, r_nm, f_target, params),
                        stop=default_stop(params, f_target, linear), say=progress or _quiet,
-                       started=t0)
+                       started=t0, on_fit=on_fit)
     return METHODS[method](problem)
 
 

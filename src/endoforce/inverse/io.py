@@ -11,7 +11,8 @@ from endoforce.inverse.inversion import InversionResult
 
 def write_inversion_outputs(result: InversionResult, out_dir: str | Path, *,
                             figures: bool = True, csv: bool = True,
-                            prefix: str = "", worker: Worker | None = None) -> list[Path]:
+                            prefix: str = "", worker: Worker | None = None,
+                            fit_figures: bool = True) -> list[Path]:
     """Write the files of a fit into ``out_dir``; return the paths written.
 
     ``growth_profile.csv`` (columns: :func:`endoforce.actin.profiles.write_growth_profile_csv`;
@@ -20,7 +21,8 @@ def write_inversion_outputs(result: InversionResult, out_dir: str | Path, *,
     check), ``growth_fig5.png`` of that regrown network: nothing is solved again here. Every
     name gets ``prefix`` (e.g. "linear_" for the paper's linear-strain fit). The figures are
     drawn by ``worker`` (:mod:`endoforce.background`; None: the enclosing background block's,
-    else here).
+    else here). ``fit_figures=False`` leaves out the two figures of the fit itself (already
+    drawn from ``invert``'s ``on_fit``: :func:`inversion_figure_jobs`).
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -29,17 +31,21 @@ def write_inversion_outputs(result: InversionResult, out_dir: str | Path, *,
         paths.append(write_growth_profile_csv(out / f"{prefix}growth_profile.csv", result.fit,
                                               result.g, result.f_target_mpa))
     if figures:
-        paths += draw_now(inversion_figure_jobs(result, out, prefix), worker)
+        paths += draw_now(inversion_figure_jobs(result, out, prefix, fit=fit_figures), worker)
     return paths
 
 
-def inversion_figure_jobs(result: InversionResult, out: Path, prefix: str = "") -> list[Job]:
-    """The figures of a fit as drawing jobs, the costliest (Fig. 5) first (matplotlib is
-    imported only to draw them)."""
+def inversion_figure_jobs(result: InversionResult, out: Path, prefix: str = "", *,
+                          fit: bool = True) -> list[Job]:
+    """The figures of a fit as drawing jobs, the costliest (Fig. 5, of the regrown network,
+    when there is one) first (matplotlib is imported only to draw them); ``fit=False`` leaves
+    out growth_profile.png and growth_force_fit.png, which need the fitted state alone."""
     figures = "endoforce.inverse.figures"
     jobs = [job("endoforce.actin.figures:growth_figure", result.regrown,
                 path=out / f"{prefix}growth_fig5.png")] if (
         result.regrown is not None and result.regrown.network is not None) else []
+    if not fit:
+        return jobs
     return jobs + [job(f"{figures}:plot_growth_profile", result,
                        path=out / f"{prefix}growth_profile.png", bbox_inches="tight"),
                    job(f"{figures}:plot_force_fit", result,
