@@ -35,10 +35,12 @@ class PointAssembly:
     V : the displacement space; irs : the integration-point space; dx : the measure with
         irs's rules; h : callable giving the 5-component gradient of a V function (trial);
     weight : the extra weight of every integral (2 pi R) as a CF; matrix : the NGSolve matrix
-        (symmetric lower storage) whose value array the tangent fills.
+        (full or lower-triangle storage) whose value array the tangent fills;
+    ip_element : the element number of every integration point (irs dof).
     """
 
-    def __init__(self, V: Any, irs: Any, dx: Any, h: Any, weight: Any, matrix: Any) -> None:
+    def __init__(self, V: Any, irs: Any, dx: Any, h: Any, weight: Any, matrix: Any,
+                 ip_element: np.ndarray) -> None:
         mesh = V.mesh
         test = irs.TestFunction()
         ones = ngs.LinearForm(irs)
@@ -50,17 +52,13 @@ class PointAssembly:
         wt.Assemble()
         self.weight = wt.vec.FV().NumPy().copy()
         n_ip, ndof = irs.ndof, V.ndof
-        ip_el = np.empty(n_ip, dtype=int)
-        el_dofs = []
-        for el in mesh.Elements(ngs.VOL):
-            ip_el[list(irs.GetDofNrs(el))] = el.nr
-            el_dofs.append(list(V.GetDofNrs(el)))
-        self.el_dofs = np.array(el_dofs, dtype=np.int64)
-        self.order = np.argsort(ip_el, kind="stable")  # points grouped by element
+        self.el_dofs = np.array([list(V.GetDofNrs(el)) for el in mesh.Elements(ngs.VOL)],
+                                dtype=np.int64)
+        self.order = np.argsort(ip_element, kind="stable")  # points grouped by element
         n_el, n_loc = self.el_dofs.shape
-        if n_ip % n_el or np.any(np.bincount(ip_el, minlength=n_el) != n_ip // n_el):
+        if n_ip % n_el or np.any(np.bincount(ip_element, minlength=n_el) != n_ip // n_el):
             raise ValueError("the integration rule differs between elements")
-        self.dofs = self.el_dofs[ip_el]  # (n_ip, n_loc)
+        self.dofs = self.el_dofs[ip_element]  # (n_ip, n_loc)
         rows = np.repeat(np.arange(n_ip), n_loc)
         hv = h(V.TrialFunction())
         B = np.empty((n_ip, 5, n_loc))
@@ -122,10 +120,7 @@ def _storage_map(matrix: Any, el_dofs: np.ndarray) -> tuple[np.ndarray, np.ndarr
     rows = np.repeat(np.arange(n), np.diff(ptr))
     lower = bool(np.all(cols <= rows))  # symmetric storage, else the full pattern
     keys = rows * n + cols
-    if np.any(np.diff(keys) <= 0):
-        order = np.argsort(keys)
-    else:
-        order = np.arange(len(keys))
+    order = np.argsort(keys, kind="stable")  # CSR keys are sorted already: the identity
     r = np.repeat(el_dofs, el_dofs.shape[1], axis=1).ravel()  # row dof of entry (e, a, b)
     c = np.tile(el_dofs, (1, el_dofs.shape[1])).ravel()
     keep = c <= r if lower else np.ones(len(r), dtype=bool)

@@ -204,7 +204,7 @@ class GrowthBody:
         if o.assembly == "numpy":
             self.tangent.Assemble()  # the sparsity pattern that the point sums fill
             self._points = PointAssembly(self.V, irs, self.dx, lambda w: displacement_gradient(
-                w, ngs.x), weight, self.tangent.mat)
+                w, ngs.x), weight, self.tangent.mat, self._ip_element)
             self._depth_ip = np.exp(-self.Z_ip ** 2 / params.Z_p ** 2)
 
     # ------------------------------------------------------------------ state

@@ -1,7 +1,8 @@
 """Sparse direct factorisation of the growth tangent on its free dofs (docs/growth.md "Numerics").
 
-The tangent is stored by NGSolve with symmetric (lower-triangle) storage on a fixed sparsity
-pattern (filled by NGSolve's forms or by ``actin.assembly``). :class:`TangentFactor` maps that
+The tangent is stored by NGSolve on a fixed sparsity pattern (in full for the growth body's
+symmetric form; lower-triangle storage is handled too), filled by NGSolve's forms or by
+``actin.assembly``. :class:`TangentFactor` maps that
 storage once onto the full free-dof block, in a fill-reducing order found once from the pattern
 (reverse Cuthill-McKee, then SuperLU's minimum degree on A^T + A), and each factorisation is
 then a gather of the values and a SuperLU factorisation in that fixed order with no pivoting
@@ -27,21 +28,14 @@ class TangentFactor:
 
     Parameters
     ----------
-    mat : the assembled NGSolve matrix (symmetric storage); its pattern is fixed.
+    mat : the assembled NGSolve matrix of a symmetric form (full or lower-triangle storage);
+        its pattern is fixed.
     free : bool mask of the free dofs.
     """
 
     def __init__(self, mat: Any, free: np.ndarray) -> None:
-        vals, cols, rows = mat.CSR()
+        r, c, k = stored_entries(mat)
         n = len(free)
-        rows, cols = np.asarray(rows).astype(np.int64), np.asarray(cols).astype(np.int64)
-        nnz = len(np.asarray(vals))
-        r = np.repeat(np.arange(n), np.diff(rows))
-        c = cols.copy()
-        k = np.arange(nnz)
-        if np.all(c <= r):  # lower-triangle storage: mirror the off-diagonal entries
-            off = c != r
-            r, c, k = np.r_[r, c[off]], np.r_[c, r[off]], np.r_[k, k[off]]
         self.free_idx = np.nonzero(free)[0]
         local = np.full(n, -1)
         local[self.free_idx] = np.arange(len(self.free_idx))
@@ -53,11 +47,8 @@ class TangentFactor:
         self.perm = rcm[_minimum_degree(pattern[rcm][:, rcm])]
         inv_perm = np.empty(m, dtype=int)
         inv_perm[self.perm] = np.arange(m)
-        # +1: a zero index survives the sparse constructor as an explicit entry
-        coded = sp.csc_matrix((k + 1.0, (inv_perm[r], inv_perm[c])), shape=(m, m))
-        coded.sort_indices()
-        self._gather = coded.data.astype(np.int64) - 1
-        self._indices, self._indptr = coded.indices.copy(), coded.indptr.copy()
+        self._gather, self._indices, self._indptr = value_gather(
+            inv_perm[r], inv_perm[c], k, (m, m), "csc")
         self._shape = (m, m)
         self._mat = mat
         self._lu: Any = None
@@ -85,6 +76,32 @@ class TangentFactor:
         out = np.zeros_like(rhs, dtype=float)
         out[self.free_idx[self.perm]] = y
         return out
+
+
+def stored_entries(mat: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(row, col, k) of every entry of the full matrix ``mat`` (an NGSolve sparse matrix), k its
+    index in ``mat.AsVector()``: the stored CSR pattern, with the off-diagonal entries
+    mirrored where only the lower triangle is stored (a symmetric matrix may be either)."""
+    vals, cols, indptr = mat.CSR()
+    c = np.asarray(cols).astype(np.int64)
+    r = np.repeat(np.arange(len(indptr) - 1), np.diff(np.asarray(indptr).astype(np.int64)))
+    k = np.arange(len(np.asarray(vals)))
+    if np.all(c <= r):  # lower-triangle storage: mirror the off-diagonal entries
+        off = c != r
+        r, c, k = np.r_[r, c[off]], np.r_[c, r[off]], np.r_[k, k[off]]
+    return r, c, k
+
+
+def value_gather(rows: np.ndarray, cols: np.ndarray, k: np.ndarray, shape: tuple[int, int],
+                 fmt: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(gather, indices, indptr) of a scipy ``fmt`` ("csr" or "csc") matrix of ``shape`` with
+    entries at (rows, cols) (each at most once), whose values are ``values[gather]`` for the
+    value array that ``k`` indexes: the pattern is built once, the values gathered each time."""
+    build = sp.csc_matrix if fmt == "csc" else sp.csr_matrix
+    # +1: a zero index survives the sparse constructor as an explicit entry
+    coded = build((k + 1.0, (rows, cols)), shape=shape)
+    coded.sort_indices()
+    return coded.data.astype(np.int64) - 1, coded.indices.copy(), coded.indptr.copy()
 
 
 def _minimum_degree(pattern: sp.csr_matrix) -> np.ndarray:

@@ -27,6 +27,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 
 from endoforce.actin.body import GrowthBody
+from endoforce.actin.factor import stored_entries, value_gather
 from endoforce.actin.result import GrowthConvergenceError
 from endoforce.disk import relative_net_force
 
@@ -245,19 +246,8 @@ def _face_row_gather(mat, face_dofs: np.ndarray, ndof: int
     """(gather, indices, indptr): the CSR pattern of the rows ``face_dofs`` of the assembled
     NGSolve matrix ``mat`` (full or lower-triangle symmetric storage, mirrored into full rows)
     and, per entry, its index in ``mat.AsVector()``; the pattern is fixed, the values are not."""
-    vals, cols, rows = mat.CSR()
-    indptr = np.asarray(rows).astype(np.int64)
-    c = np.asarray(cols).astype(np.int64)
-    r = np.repeat(np.arange(ndof), np.diff(indptr))
-    k = np.arange(len(np.asarray(vals)))
-    if np.all(c <= r):  # lower-triangle storage: mirror the off-diagonal entries
-        off = c != r
-        r, c, k = np.r_[r, c[off]], np.r_[c, r[off]], np.r_[k, k[off]]
+    r, c, k = stored_entries(mat)
     local = np.full(ndof, -1)
     local[face_dofs] = np.arange(len(face_dofs))
     keep = local[r] >= 0
-    # +1: a zero index survives the sparse constructor as an explicit entry
-    coded = sp.csr_matrix((k[keep] + 1.0, (local[r[keep]], c[keep])),
-                          shape=(len(face_dofs), ndof))
-    coded.sort_indices()
-    return coded.data.astype(np.int64) - 1, coded.indices.copy(), coded.indptr.copy()
+    return value_gather(local[r[keep]], c[keep], k[keep], (len(face_dofs), ndof), "csr")
