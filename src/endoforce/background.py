@@ -6,8 +6,9 @@ of a module-level function and its arguments (e.g. the paper's linear-strain fit
 stage waits for). A :class:`Worker` either does its work at once (inline) or hands it to a
 background process, forked when the worker is made, which imports matplotlib while the parent
 computes and then draws each batch of jobs and runs each call as it arrives: the figures of the
-forces stage, the linear fit and its figures cost the user nothing on two cores, and the last
-figures of a run are drawn by two processes side by side (benchmarks/RESULTS.md, issue 11).
+forces stage, the linear fit and its figures cost the user nothing on two cores, and a batch
+drawn while the parent only waits can be split over two processes (``Worker.processes``;
+benchmarks/RESULTS.md, issue 11).
 
 The background process is forked only on Linux; elsewhere, and with ``background=False``,
 everything is done inline. Calls go to it only if the parent had not loaded NGSolve when the

@@ -199,10 +199,12 @@ def run(params: Params | None = None, *, out_dir: str | Path | None = None,
 
         progress(f"full-magnitude fit: method {method}, mu_A = {params.mu_A:g} MPa")
         early = out is not None and figures and worker is not None and worker.background
+        drawn_early: list[bool] = []  # set once on_fit has handed over the fit's figures
 
         def draw_fit_figures(fitted: Any) -> None:
             """The fit's own two figures, drawn in the background during its regrowth."""
             worker.draw(inversion_figure_jobs(fitted, out))
+            drawn_early.append(True)
 
         try:
             fit = timed("inversion", invert, b.r_nm, b.f_A_mpa, params, method=method,
@@ -213,11 +215,9 @@ def run(params: Params | None = None, *, out_dir: str | Path | None = None,
                 finished(with_linear(result))
             raise
         result = with_linear(result)
-        if out is not None:
-            if worker is not None:  # nothing left to compute: the last figures side by side
-                worker.processes = 2
+        if out is not None:  # with the fit's figures drawn early, only Fig. 5 is left here
             timed("report", write_inversion_outputs, fit, out, figures=figures, worker=worker,
-                  fit_figures=not early)
+                  fit_figures=not drawn_early)
             if vtk:
                 timed("vtk", _write_regrown_vtk, fit, params, options, out, progress)
             if worker is not None:  # report.html embeds every figure
