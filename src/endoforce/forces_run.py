@@ -3,7 +3,7 @@ the §6 balance of a graph, or the any-depth balance of §12, and the files they
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -115,28 +115,27 @@ class ForcesRun:
         return paths
 
     def figure_jobs(self, out: Path) -> list[Job]:
-        """The stage's figures as drawing jobs (matplotlib is imported only to draw them)."""
+        """The stage's figures as drawing jobs (matplotlib is imported only to draw them),
+        each saved to a tight box (which takes in every label, without a layout engine)."""
         plots, deep = "endoforce.plots", "endoforce.meridian.figures"
         jobs = []
         if self.balance is not None:
             b = self.balance
             others = [("$f_A$ spring bed", self.spring)] if self.spring is not None else []
             jobs += [job(f"{plots}:profile_figure", b.shape, self.mean_profile,
-                         self.poly_fit_max_nm, path=out / "profile.png", bbox_inches="tight"),
-                     job(f"{plots}:coat_figure", b, path=out / "coat_force.png",
-                         bbox_inches="tight"),
-                     job(f"{plots}:forces_figure", b, others, path=out / "forces.png",
-                         bbox_inches="tight")]
+                         self.poly_fit_max_nm, path=out / "profile.png"),
+                     job(f"{plots}:coat_figure", b, path=out / "coat_force.png"),
+                     job(f"{plots}:forces_figure", b, others, path=out / "forces.png")]
         else:
             if self.any_depth.mean is not None:
                 jobs.append(job(f"{deep}:meridian_fit_figure", self.any_depth.mean,
-                                path=out / "meridian_profile.png", bbox_inches="tight"))
+                                path=out / "meridian_profile.png"))
             jobs.append(job(f"{deep}:forces_along_s_figure", self.any_depth.balance,
-                            path=out / "forces_along_s.png", bbox_inches="tight"))
+                            path=out / "forces_along_s.png"))
         if self.any_depth is not None:
             jobs.append(job(f"{deep}:membrane_force_figure", self.any_depth.balance,
-                            path=out / "membrane_force.png", bbox_inches="tight"))
-        return jobs
+                            path=out / "membrane_force.png"))
+        return [replace(j, save_kwargs={"bbox_inches": "tight"}) for j in jobs]
 
     def write_vtk(self, out_dir: str | Path, *, progress: Progress = quiet) -> list[Path]:
         """wall_membrane.vtu and wall_cell_wall.vtu: displacement and stress of both bodies of
