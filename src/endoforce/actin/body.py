@@ -27,6 +27,7 @@ from ngsolve.comp import IntegrationRuleSpace
 from endoforce.actin.assembly import PointAssembly
 from endoforce.actin.factor import TangentFactor
 from endoforce.actin.material import (
+    IDENTITY,
     FungMaterial,
     displacement_gradient,
     fung_arrays,
@@ -155,7 +156,7 @@ class GrowthBody:
             self._sigma_cfs = (P[0], P[3], P[1], P[4])
         else:
             G = 1 + growth
-            f = h + ngs.CF((1.0, 0.0, 0.0, 1.0, 1.0))
+            f = h + ngs.CF(IDENTITY)
             energy = fung_energy_density(f, G, self.material)
             P, A, dP_dG = fung_stress_and_tangent(f, G, self.material)
             dP_dq = dP_dG * depth
@@ -247,13 +248,11 @@ class GrowthBody:
         if self.options.linear:
             psi, P, A, dP_dg = linear_arrays(h, growth_ip, self.material)
             return psi, P, A, dP_dg * self._depth_ip[:, None]
-        h[:, 0] += 1.0
-        h[:, 3] += 1.0
-        h[:, 4] += 1.0
+        f = h + np.asarray(IDENTITY)
         # a trial state with J_e <= 0 gives NaN or inf here, which Newton's line search reads as
         # a failed trial (as NGSolve's forms do, silently): no warning for the user
         with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
-            out = fung_arrays(h, 1.0 + growth_ip, self.material, derivatives=derivatives,
+            out = fung_arrays(f, 1.0 + growth_ip, self.material, derivatives=derivatives,
                               tangent=tangent, growth=growth)
         if derivatives < 2 or out[3] is None:
             return out
@@ -378,10 +377,7 @@ class GrowthBody:
         growth = self.q_np * self._depth_ip
         Fe = None
         if not self.options.linear:
-            Fe = h.T.copy()
-            Fe[0] += 1.0
-            Fe[3] += 1.0
-            Fe[4] += 1.0
+            Fe = (h + np.asarray(IDENTITY)).T
             Fe[1] /= 1.0 + growth
             Fe[3] /= 1.0 + growth
         return _strain_measures(h.T, Fe, growth, np.sqrt,

@@ -31,6 +31,8 @@ from scipy.optimize import brentq
 
 #: Index of each component in the 5-vector f = (F_rr, F_rz, F_zr, F_zz, F_tt).
 RR, RZ, ZR, ZZ, TT = range(5)
+#: The identity in that storage: F = IDENTITY + h (``displacement_gradient``).
+IDENTITY = (1.0, 0.0, 0.0, 1.0, 1.0)
 
 
 @dataclass(frozen=True)
@@ -269,7 +271,7 @@ def confined_block_stress(G_zz: float, mat: FungMaterial) -> tuple[float, float]
 
 
 __all__ = [
-    "FungMaterial", "confined_block_stress", "displacement_gradient", "fung_cauchy_stress_diag",
-    "fung_arrays", "fung_energy_density", "fung_stress_and_tangent", "linear_arrays",
-    "linear_stress_and_tangent",
+    "IDENTITY", "FungMaterial", "confined_block_stress", "displacement_gradient",
+    "fung_arrays", "fung_cauchy_stress_diag", "fung_energy_density", "fung_stress_and_tangent",
+    "linear_arrays", "linear_stress_and_tangent",
 ]
