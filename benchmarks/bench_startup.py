@@ -9,8 +9,15 @@ of a shared machine falls on all of them alike. Reported: the minimum wall time 
 minimum CPU time (user + system of the child) over the repeats, seconds. A tree whose command
 does not know an option (the old sources have no ``--no-figures``) shows "n/a".
 
+The condensed wall model's disk cache (endoforce.wall.cache, trees that have it):
+``--wall-cache warm`` (default) times the processes of a user who has run any command once:
+a fresh cache folder of this run is filled by one untimed ``forces --no-figures`` per tree
+first; ``--wall-cache off`` times a first run ever (``ENDOFORCE_CACHE_DIR=off``, every
+process builds the model). Older trees build it either way.
+
 Run: .venv/bin/python benchmarks/bench_startup.py --pythonpath /tmp/base11/src \
          --pythonpath src [--repeats 5] [--cases help,forces,forces-nofig,growth,growth-nofig]
+         [--wall-cache warm|off]
 (``--cases run,invert`` time the whole ``endoforce run`` and ``invert``; the median is printed
 beside the minimum.)
 """
@@ -41,14 +48,16 @@ CASES = {
 DEFAULT_CASES = "help,forces,forces-nofig,growth,growth-nofig"
 
 
-def run_once(pythonpath: str, args: list[str]) -> tuple[float, float] | None:
-    """(wall s, CPU s) of one fresh process, or None when it fails (e.g. an unknown option)."""
+def run_once(pythonpath: str, args: list[str], cache: str) -> tuple[float, float] | None:
+    """(wall s, CPU s) of one fresh process, or None when it fails (e.g. an unknown option);
+    ``cache`` is its ENDOFORCE_CACHE_DIR."""
     with tempfile.TemporaryDirectory() as tmp:
         # the console command's module where the tree has one (endoforce.entry), else the CLI
         module = ("endoforce.entry" if (Path(pythonpath) / "endoforce" / "entry.py").exists()
                   else "endoforce.cli")
         argv = [sys.executable, "-m", module, *(tmp if a == "OUT" else a for a in args)]
-        env = {**os.environ, "PYTHONPATH": str(Path(pythonpath).resolve())}
+        env = {**os.environ, "PYTHONPATH": str(Path(pythonpath).resolve()),
+               "ENDOFORCE_CACHE_DIR": cache}
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         res = subprocess.run(argv, env=env, cwd=tmp, capture_output=True)
@@ -67,8 +76,15 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--cases", default=DEFAULT_CASES,
                     help=f"comma-separated, of {', '.join(CASES)}")
+    ap.add_argument("--wall-cache", choices=("warm", "off"), default="warm",
+                    help="the wall model's disk cache: filled before timing, or off")
     opts = ap.parse_args()
     cases = opts.cases.split(",")
+    cache_dir = tempfile.TemporaryDirectory(prefix="bench-startup-cache-")
+    cache = cache_dir.name if opts.wall_cache == "warm" else "off"
+    if opts.wall_cache == "warm":
+        for tree in opts.pythonpath:
+            run_once(tree, CASES["forces-nofig"], cache)
     times: dict[tuple[str, str], list[tuple[float, float]]] = {}
     failed: set[tuple[str, str]] = set()
     for _ in range(opts.repeats):
@@ -76,14 +92,15 @@ def main() -> None:
             for tree in opts.pythonpath:  # alternate the trees, case by case
                 if (case, tree) in failed:
                     continue
-                got = run_once(tree, CASES[case])
+                got = run_once(tree, CASES[case], cache)
                 if got is None:
                     failed.add((case, tree))
                 else:
                     times.setdefault((case, tree), []).append(got)
     load = os.getloadavg()
     print(f"# {os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} "
-          f"after the runs; min of {opts.repeats} repeats, seconds (wall / CPU; median wall)")
+          f"after the runs; wall cache {opts.wall_cache}; min of {opts.repeats} repeats, "
+          "seconds (wall / CPU; median wall)")
     print("| case | " + " | ".join(opts.pythonpath) + " |")
     print("|---|" + "---|" * len(opts.pythonpath))
     for case in cases:
@@ -96,6 +113,7 @@ def main() -> None:
                          f"{walls[len(walls) // 2]:.2f}")
         print(f"| `{' '.join(CASES[case]).replace(' --out OUT', '')}` | " + " | ".join(cells)
               + " |")
+    cache_dir.cleanup()
 
 
 if __name__ == "__main__":

@@ -1,5 +1,7 @@
 """Shared fixtures."""
 
+import os
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -12,6 +14,15 @@ REPO = Path(__file__).resolve().parents[1]
 #: project's shared/data/actincme so the suite runs from any clone.
 SHARED_DATA = REPO / "tests" / "data" / "actincme"
 EXAMPLE_PROFILES = REPO / "examples" / "synthetic_profiles.csv"
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    # The condensed wall models of this run, in a folder of its own (endoforce.wall.cache):
+    # nothing of an earlier run or of the user's cache is read; the CLI tests' processes
+    # inherit it.
+    from endoforce.wall.cache import ENV
+
+    os.environ[ENV] = tempfile.mkdtemp(prefix="endoforce-test-cache-")
 
 
 @pytest.fixture

@@ -270,6 +270,9 @@ def test_info_lists_versions_threads_and_cores():
     assert f"cores: {len(os.sched_getaffinity(0))} usable of {os.cpu_count()}" in lines
     assert any(ln.startswith("ngsolve threads: ") and "TaskManager" in ln for ln in lines)
     assert any(ln.startswith("blas: ") and " threads " in ln for ln in lines)
+    # the suite's own cache folder (tests/conftest.py)
+    assert any(ln.startswith(f"wall-model cache: {os.environ['ENDOFORCE_CACHE_DIR']} (")
+               for ln in lines)
 
 
 def test_citation_cff_names_the_package_version_and_the_paper():

@@ -13,7 +13,6 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-from scipy.integrate import trapezoid
 
 from endoforce.choices import WALL_MODELS
 from endoforce.disk import relative_net_force
@@ -126,7 +125,7 @@ def _integral_to(r_nm: np.ndarray, f_mpa: np.ndarray, R_nm: float) -> float:
     """int_0^R 2 pi r f dr with the last partial cell (f linear in it) included, pN."""
     y = 2 * np.pi * r_nm * f_mpa
     j = int(np.searchsorted(r_nm, R_nm))
-    full = trapezoid(y[:j], r_nm[:j]) if j > 1 else 0.0
+    full = np.trapezoid(y[:j], r_nm[:j]) if j > 1 else 0.0
     if 0 < j < r_nm.size and R_nm > r_nm[j - 1]:
         y_R = np.interp(R_nm, r_nm, y)
         full += 0.5 * (y[j - 1] + y_R) * (R_nm - r_nm[j - 1])

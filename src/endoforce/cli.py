@@ -7,7 +7,8 @@ command writes and its summary.json are defined there, not here.
 from __future__ import annotations
 
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, Any, TypeVar
 
@@ -28,18 +29,24 @@ from endoforce.cli_options import (  # noqa: F401 (the option types of the comma
     DirectionOpt,
     FiguresOpt,
     FMSource,
+    FMSourceOpt,
     ForcesWallChoice,
     ForcesWallOpt,
     HFaceOpt,
     InvertMethod,
     MembraneFormChoice,
+    MembraneFormOpt,
     OutOpt,
     ParamsFileOpt,
     ProfileFitChoice,
+    ProfileFitOpt,
+    ProfilesOpt,
+    SchedulerOpt,
     SeedOpt,
     SetOpt,
     VtkOpt,
     WallChoice,
+    WorkersOpt,
 )
 from endoforce.params import Params
 
@@ -69,9 +76,6 @@ def _root(version: Annotated[bool, typer.Option(
     """endoforce: required actin force and actin growth profile in yeast endocytosis."""
 
 
-
-
-
 def _fail(message: str, code: int = 2) -> None:
     # one line, however long (soft_wrap: rich does not break it at the terminal width)
     console.print(f"[bold red]error:[/] {escape(message)}", soft_wrap=True)
@@ -96,6 +100,22 @@ def _guarded(fn: Callable[..., T], *args: Any, **kwargs: Any) -> T:
     raise AssertionError("unreachable")  # pragma: no cover - _fail always raises
 
 
+@contextmanager
+def _beside(enabled: bool, processes: int = 1) -> Iterator[None]:
+    """Fork the figures' worker before the command imports scipy (docs/architecture.md,
+    "Drawing without scipy"; numpy, which both processes need, first). A figure that could not
+    be drawn fails the command (exit 3), after every other file is written."""
+    import numpy  # noqa: F401
+
+    from endoforce.background import DrawingError, background
+
+    try:
+        with background(enabled, processes=processes):
+            yield
+    except DrawingError as exc:
+        _fail(str(exc), code=3)
+
+
 def load_params(set_: list[str] | None, params_file: Path | None) -> Params:
     """Params from ``--params-file`` (if given), then the ``--set`` overrides."""
     base = Params() if params_file is None else Params.from_toml(params_file)
@@ -114,11 +134,7 @@ def _growth_options(h_face_nm: float | None, order: int | None = None,
 def forces(
     out: OutOpt = Path("endoforce-out"),
     wall: ForcesWallOpt = ForcesWallChoice.continuum,
-    profiles: Annotated[list[Path] | None, typer.Option(
-        "--profiles", help="Traced profile file(s): .csv (x_nm,z_nm[,profile_id]), .txt "
-                           "model2point (needs --voxel-nm) or .mod; membranes of any depth "
-                           "(contours may fold back). Default: the built-in mean profile "
-                           "(A, beta).")] = None,
+    profiles: ProfilesOpt = None,
     selection: Annotated[str | None, typer.Option(
         help="Named selection of halves: all, outlier_rejection, symmetric_selection.")] = None,
     voxel_nm: Annotated[float | None, typer.Option(
@@ -126,18 +142,11 @@ def forces(
     coat: CoatOpt = CoatChoice.flat,
     force_direction: DirectionOpt = DirectionChoice.normal,
     coat_along: CoatAlongOpt = CoatAlongChoice.arc,
-    profile_fit: Annotated[ProfileFitChoice, typer.Option(
-        help="Traced halves -> membrane: gaussian (the paper's fit, graphs only), spline (the "
-             "arc-length smoothing spline, any depth) or auto (spline when a contour folds "
-             "back or the mean profile is steeper than |dw/dr| = 2).")] = ProfileFitChoice.auto,
+    profile_fit: ProfileFitOpt = ProfileFitChoice.auto,
     bands: BandsOpt = 0,
     seed: SeedOpt = 0,
-    membrane_form: Annotated[MembraneFormChoice, typer.Option(
-        help="f_M: full shape equation, or the paper's eq. 2 without the Gaussian-curvature "
-             "term.")] = MembraneFormChoice.full,
-    fm_from: Annotated[FMSource, typer.Option(
-        help="Shape for f_M and f_CGP: the Gaussian fit (exact derivatives) or the odd psi(s) "
-             "polynomial (docs/model.md §3).")] = FMSource.gaussian,
+    membrane_form: MembraneFormOpt = MembraneFormChoice.full,
+    fm_from: FMSourceOpt = FMSource.gaussian,
     poly_fit_max_nm: Annotated[float, typer.Option(
         help="Fit range of the psi(s) polynomial, nm.")] = PSI_FIT_MAX_NM,
     vtk: VtkOpt = False,
@@ -152,15 +161,16 @@ def forces(
     s_nm, z_nm, f_A_n_mpa, f_A_z_mpa, ...; rows along the arc length s for membranes that
     fold back) and the figures (not with --no-figures) into --out.
     """
-    from endoforce.stages import forces as forces_stage
-
     params = _guarded(load_params, set_, params_file)
-    _guarded(forces_stage, params, profiles=profiles, selection=selection, voxel_nm=voxel_nm,
-             wall=wall.value, membrane_form=membrane_form.value, coat=coat.value,
-             force_direction=force_direction.value, coat_along=coat_along.value,
-             profile_fit=profile_fit.value, bands=bands, seed=seed,
-             fm_from=fm_from.value, poly_fit_max_nm=poly_fit_max_nm, out_dir=out, vtk=vtk,
-             figures=figures, progress=_log)
+    with _beside(figures, processes=2):
+        from endoforce.stages import forces as forces_stage
+
+        _guarded(forces_stage, params, profiles=profiles, selection=selection,
+                 voxel_nm=voxel_nm, wall=wall.value, membrane_form=membrane_form.value,
+                 coat=coat.value, force_direction=force_direction.value,
+                 coat_along=coat_along.value, profile_fit=profile_fit.value, bands=bands,
+                 seed=seed, fm_from=fm_from.value, poly_fit_max_nm=poly_fit_max_nm,
+                 out_dir=out, vtk=vtk, figures=figures, progress=_log)
     console.print(f"[green]wrote[/] {escape(str(out))}/summary.json, forces.csv"
                   + (", *.png" if figures else ""))
 
@@ -178,11 +188,8 @@ def sites(
     coat_along: CoatAlongOpt = CoatAlongChoice.arc,
     bands: BandsOpt = 0,
     seed: SeedOpt = 0,
-    workers: Annotated[int | None, typer.Option(
-        help="Local Dask worker processes (default: the usable cores).")] = None,
-    scheduler: Annotated[str | None, typer.Option(
-        help="Dask scheduler: an address (tcp://host:8786), 'synchronous' (no Dask), 'slurm' "
-             "or 'pbs'. Default: a local cluster.")] = None,
+    workers: WorkersOpt = None,
+    scheduler: SchedulerOpt = None,
     figures: FiguresOpt = True,
     set_: SetOpt = None,
     params_file: ParamsFileOpt = None,
@@ -372,10 +379,8 @@ def run(
 def study(
     study_file: Annotated[Path, typer.Argument(help="Study TOML file (see docs/studies.md).")],
     out: OutOpt = Path("endoforce-study"),
-    scheduler: Annotated[str | None, typer.Option(
-        help="Dask scheduler address (tcp://host:8786), 'synchronous' (no Dask), or 'slurm'/"
-             "'pbs' (dask-jobqueue). Default: a local cluster, one worker per core.")] = None,
-    workers: Annotated[int | None, typer.Option(help="Local workers (default: cores).")] = None,
+    scheduler: SchedulerOpt = None,
+    workers: WorkersOpt = None,
     plot: Annotated[bool, typer.Option(help="Draw each output against each varied "
                                             "parameter.")] = False,
 ) -> None:

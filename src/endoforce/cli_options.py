@@ -72,8 +72,29 @@ BandsOpt = Annotated[int, typer.Option(
     "--bands", min=0, help="Bootstrap draws over the traced halves for the 5-95 % bands "
                            "F_A_band_pN, F_axial_band_pN in summary.json (0: none).")]
 SeedOpt = Annotated[int, typer.Option(help="Seed of the bootstrap draws.")]
+WorkersOpt = Annotated[int | None, typer.Option(
+    help="Local Dask worker processes (default: the usable cores).")]
+SchedulerOpt = Annotated[str | None, typer.Option(
+    help="Dask scheduler: an address (tcp://host:8786), 'synchronous' (no Dask), or 'slurm' / "
+         "'pbs' (dask-jobqueue, the hpc extra). Default: a local cluster, one worker per "
+         "usable core.")]
 MembraneFormChoice = _choices("MembraneFormChoice", "full", "paper")
 FMSource = _choices("FMSource", "gaussian", "polynomial")
+ProfilesOpt = Annotated[list[Path] | None, typer.Option(
+    "--profiles", help="Traced profile file(s): .csv (x_nm,z_nm[,profile_id]), .txt "
+                       "model2point (needs --voxel-nm) or .mod; membranes of any depth "
+                       "(contours may fold back). Default: the built-in mean profile "
+                       "(A, beta).")]
+ProfileFitOpt = Annotated[ProfileFitChoice, typer.Option(
+    help="Traced halves -> membrane: gaussian (the paper's fit, graphs only), spline (the "
+         "arc-length smoothing spline, any depth) or auto (spline when a contour folds back "
+         "or the mean profile is steeper than |dw/dr| = 2).")]
+MembraneFormOpt = Annotated[MembraneFormChoice, typer.Option(
+    help="f_M: full shape equation, or the paper's eq. 2 without the Gaussian-curvature "
+         "term.")]
+FMSourceOpt = Annotated[FMSource, typer.Option(
+    help="Shape for f_M and f_CGP: the Gaussian fit (exact derivatives) or the odd psi(s) "
+         "polynomial (docs/model.md §3).")]
 # The names of endoforce.inverse.METHODS, spelled out so that --help does not import the
 # solvers (tests/test_cli.py checks that the two agree).
 InvertMethod = _choices("InvertMethod", "gauss-newton", "paper")

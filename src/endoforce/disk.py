@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import trapezoid
 
 
 def disk_force_pn(r_nm: np.ndarray, f_mpa: np.ndarray) -> float:
     """integral 2 pi r f dr (trapezoid), pN."""
-    return float(trapezoid(2.0 * np.pi * np.asarray(r_nm) * np.asarray(f_mpa), r_nm))
+    return float(np.trapezoid(2.0 * np.pi * np.asarray(r_nm) * np.asarray(f_mpa), r_nm))
 
 
 def relative_net_force(r_nm: np.ndarray, f_mpa: np.ndarray) -> float:

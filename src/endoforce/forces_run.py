@@ -9,7 +9,8 @@ from typing import TYPE_CHECKING, Any
 
 from endoforce.background import Job, Worker, background, draw_now, job
 from endoforce.balance import ForceBalance, forces_columns, write_columns_csv
-from endoforce.profile import PSI_FIT_MAX_NM, MeanProfile
+from endoforce.membrane import coat_variants
+from endoforce.profile import PSI_FIT_MAX_NM, MeanProfile, psi_polynomial_shape
 from endoforce.results import Progress, Status, quiet, worst_status, write_with_summary
 
 if TYPE_CHECKING:
@@ -115,17 +116,23 @@ class ForcesRun:
         return paths
 
     def figure_jobs(self, out: Path) -> list[Job]:
-        """The stage's figures as drawing jobs (matplotlib is imported only to draw them),
-        each saved to a tight box (which takes in every label, without a layout engine)."""
+        """The stage's figures as drawing jobs (matplotlib is imported only to draw them, and
+        the drawing process needs no scipy: the curves that take it are computed here)."""
         plots, deep = "endoforce.plots", "endoforce.meridian.figures"
         jobs = []
         if self.balance is not None:
             b = self.balance
             others = [("$f_A$ spring bed", self.spring)] if self.spring is not None else []
-            jobs += [job(f"{plots}:profile_figure", b.shape, self.mean_profile,
-                         self.poly_fit_max_nm, path=out / "profile.png"),
-                     job(f"{plots}:coat_figure", b, path=out / "coat_force.png"),
-                     job(f"{plots}:forces_figure", b, others, path=out / "forces.png")]
+            # in this order two processes split them evenly: forces.png, the dearest,
+            # and coat_force.png in one, the profile and membrane_force.png in the other
+            # the curves that take scipy are computed here: the drawing process need not
+            # import it (docs/architecture.md, "Background work")
+            psi = psi_polynomial_shape(b.shape, self.mean_profile, self.poly_fit_max_nm).curve_nm
+            jobs += [job(f"{plots}:forces_figure", b, others, path=out / "forces.png"),
+                     job(f"{plots}:coat_figure", b, coat_variants(b.shape, b.params, b.r_nm[1:]),
+                         path=out / "coat_force.png"),
+                     job(f"{plots}:profile_figure", b.shape, self.mean_profile,
+                         self.poly_fit_max_nm, psi, path=out / "profile.png")]
         else:
             if self.any_depth.mean is not None:
                 jobs.append(job(f"{deep}:meridian_fit_figure", self.any_depth.mean,
@@ -135,7 +142,12 @@ class ForcesRun:
         if self.any_depth is not None:
             jobs.append(job(f"{deep}:membrane_force_figure", self.any_depth.balance,
                             path=out / "membrane_force.png"))
-        return [replace(j, save_kwargs={"bbox_inches": "tight"}) for j in jobs]
+        # the figures of a graph and membrane_force.png have fixed margins (one draw each,
+        # endoforce.plots.fixed_margins); the other any-depth ones are saved to a tight box,
+        # which takes in every label without a layout engine
+        fixed = {"forces.png", "coat_force.png", "profile.png", "membrane_force.png"}
+        return [j if j.path.name in fixed else replace(j, save_kwargs={"bbox_inches": "tight"})
+                for j in jobs]
 
     def write_vtk(self, out_dir: str | Path, *, progress: Progress = quiet) -> list[Path]:
         """wall_membrane.vtu and wall_cell_wall.vtu: displacement and stress of both bodies of

@@ -1,5 +1,5 @@
-"""What ``endoforce info`` prints: versions, threads and cores of this installation
-(docs/model.md §10).
+"""What ``endoforce info`` prints: versions, threads, cores and the wall-model cache of this
+installation (docs/model.md §10).
 
 Nothing here imports a solver on import; :func:`environment` imports NGSolve and the numeric
 libraries when it is called, and a library that is missing is reported as such, not raised.
@@ -58,6 +58,17 @@ def blas_threads() -> list[dict[str, Any]]:
             for p in threadpool_info()]
 
 
+def wall_cache() -> dict[str, Any]:
+    """The folder of the wall-model cache (docs/wall.md, "Cache"; None when it is off), and
+    the number and total size of its models."""
+    from endoforce.wall.cache import cache_dir
+
+    folder = cache_dir()
+    files = sorted(folder.glob("wall-model-*.npz")) if folder and folder.is_dir() else []
+    return {"dir": None if folder is None else str(folder), "models": len(files),
+            "bytes": sum(f.stat().st_size for f in files)}
+
+
 def environment() -> dict[str, Any]:
     """Everything ``endoforce info`` reports, as plain data."""
     return {
@@ -69,6 +80,7 @@ def environment() -> dict[str, Any]:
         "cores_machine": os.cpu_count(),
         "ngsolve_threads": ngsolve_threads(),
         "blas": blas_threads(),
+        "wall_cache": wall_cache(),
     }
 
 
@@ -89,4 +101,8 @@ def format_environment(env: dict[str, Any]) -> list[str]:
     for pool in env["blas"]:
         lines.append(f"blas: {pool['library']} {pool['version']}, {pool['threads']} threads "
                      f"({pool['path']})")
+    cache = env["wall_cache"]
+    lines.append("wall-model cache: off" if cache["dir"] is None else
+                 f"wall-model cache: {cache['dir']} ({cache['models']} models, "
+                 f"{cache['bytes'] / 1e6:.1f} MB)")
     return lines

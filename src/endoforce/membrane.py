@@ -19,9 +19,8 @@ from dataclasses import dataclass
 from typing import Literal, Protocol
 
 import numpy as np
-from scipy.integrate import cumulative_trapezoid
 
-from endoforce.params import Params
+from endoforce.params import CGP_VARIANTS, Params
 
 MembraneForm = Literal["full", "paper", "small_slope"]
 
@@ -74,6 +73,9 @@ def mean_curvature(shape: Shape, r_nm: np.ndarray) -> np.ndarray:
 
 def geometry(shape: Shape, r_nm: np.ndarray) -> Geometry:
     """Arc length, normal angle and curvatures of ``shape`` on ``r_nm`` (starting at 0)."""
+    # scipy is imported on use: the figures are drawn without it
+    from scipy.integrate import cumulative_trapezoid
+
     r = np.asarray(r_nm, dtype=float)
     w1 = shape.derivative(r, 1)
     w2 = shape.derivative(r, 2)
@@ -219,6 +221,12 @@ def coat_force(shape: Shape, params: Params, r_nm: np.ndarray,
     if not use_arc_length:
         return c * surface_divergence(_Flat(), r, phi_r, phi_rr)
     return c * surface_divergence(shape, r, phi_r, phi_rr)
+
+
+def coat_variants(shape: Shape, params: Params, r_nm: np.ndarray) -> dict[str, np.ndarray]:
+    """f_CGP(r) of every coat variant of :data:`endoforce.params.CGP_VARIANTS` (the rest of
+    ``params`` as given) on ``r_nm``, MPa."""
+    return {v: coat_force(shape, params.replace(cgp_variant=v), r_nm) for v in CGP_VARIANTS}
 
 
 class _Flat:

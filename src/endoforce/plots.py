@@ -16,16 +16,35 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from endoforce.balance import ForceBalance
-from endoforce.membrane import coat_force
-from endoforce.params import CGP_VARIANTS
+from endoforce.membrane import coat_variants
 from endoforce.profile import PSI_FIT_MAX_NM, MeanProfile, psi_polynomial_shape
 from endoforce.shape import GaussianShape
 
 
+def fixed_margins(figsize: tuple[float, float], left: float, bottom: float, right: float,
+                  top: float, **space: float) -> Figure:
+    """A Figure of ``figsize`` whose axes leave these margins, in inches (``space``: hspace or
+    wspace), laid out once by matplotlib's default layout, without a layout engine.
+
+    The figures of ``endoforce forces`` are drawn this way: one draw per figure, against the
+    two of a tight box or of constrained layout (benchmarks/RESULTS.md, issue 11). The margins
+    hold their labels and tick labels with room to spare; tests/test_figure_margins.py checks
+    that nothing is clipped or overlaps, on the baseline and on traced profiles.
+    """
+    width, height = figsize
+    fig = Figure(figsize=figsize)
+    fig.subplots_adjust(left=left / width, right=1 - right / width, bottom=bottom / height,
+                        top=1 - top / height, **space)
+    return fig
+
+
 def profile_figure(shape: GaussianShape, mean: MeanProfile | None = None,
-                   r_fit_max_nm: float = PSI_FIT_MAX_NM) -> Figure:
-    """Mean profile, its Gaussian fit and the psi(s) polynomial back-transform (Fig. 2c)."""
-    fig = Figure(figsize=(5.5, 3.6), layout="constrained")
+                   r_fit_max_nm: float = PSI_FIT_MAX_NM,
+                   psi: tuple[np.ndarray, np.ndarray] | None = None) -> Figure:
+    """Mean profile, its Gaussian fit and the psi(s) polynomial back-transform (Fig. 2c);
+    ``psi`` is the polynomial's (r, w) (``PsiPolynomialShape.curve_nm``; fitted here when not
+    given)."""
+    fig = fixed_margins((5.5, 3.6), left=0.85, bottom=0.55, right=0.15, top=0.35)
     ax = fig.subplots()
     r = np.linspace(0, 80, 400)
     if mean is not None:
@@ -34,22 +53,23 @@ def profile_figure(shape: GaussianShape, mean: MeanProfile | None = None,
         ax.plot(mean.r_nm, mean.w_nm - mean.B_nm, "k", lw=2, label="mean profile (B removed)")
     ax.plot(r, shape(r), "C0--", lw=1.5,
             label=f"Gaussian A={shape.A_nm:.2f} nm, beta={shape.beta_per_nm2:.2e} nm$^{{-2}}$")
-    psi = psi_polynomial_shape(shape, mean, r_fit_max_nm)
-    _, r_b, w_b = psi.poly.back_transform()
-    ax.plot(r_b, w_b + psi.w_offset_nm, "C3:", lw=1.5, label=r"odd $\psi(s)$ polynomial")
+    r_b, w_b = psi or psi_polynomial_shape(shape, mean, r_fit_max_nm).curve_nm
+    ax.plot(r_b, w_b, "C3:", lw=1.5, label=r"odd $\psi(s)$ polynomial")
     ax.set(xlabel="r (nm)", ylabel="w (nm)", title="Membrane profile")
     ax.legend(fontsize=7)
     return fig
 
 
-def coat_figure(balance: ForceBalance) -> Figure:
-    """f_CGP(r) of every coat variant on the balance's profile (Fig. 3)."""
-    fig = Figure(figsize=(5.5, 3.6), layout="constrained")
+def coat_figure(balance: ForceBalance, curves: dict[str, np.ndarray] | None = None) -> Figure:
+    """f_CGP(r) of every coat variant on the balance's profile (Fig. 3); ``curves`` are
+    :func:`endoforce.membrane.coat_variants`' (computed here when not given)."""
+    fig = fixed_margins((5.5, 3.6), left=0.95, bottom=0.55, right=0.15, top=0.35)
     ax = fig.subplots()
     r = balance.r_nm[1:]
-    for variant in CGP_VARIANTS:
-        p = balance.params.replace(cgp_variant=variant)
-        ax.plot(r, coat_force(balance.shape, p, r), label=variant)
+    if curves is None:
+        curves = coat_variants(balance.shape, balance.params, r)
+    for variant, f_cgp in curves.items():
+        ax.plot(r, f_cgp, label=variant)
     ax.axhline(0, color="0.6", lw=0.6)
     ax.set(xlabel="r (nm)", ylabel=r"$f_{CGP}$ (MPa)", title="Coat force density")
     ax.legend(fontsize=8)
@@ -61,7 +81,8 @@ def forces_figure(balance: ForceBalance,
     """Force balance like the paper's Fig. 6 (top): -(P0+f_W), -(P0+f_W+f_M), f_A with and
     without the coat, and other balances (e.g. the spring bed); its parts f_W, f_M, f_CGP
     (bottom). The axis point, where f_CGP holds a cell average of its 1/r term, is not drawn."""
-    fig = Figure(figsize=(6.0, 6.4), layout="constrained")
+    fig = fixed_margins((6.0, 6.4), left=0.85, bottom=0.55, right=0.15, top=0.35,
+                        hspace=0.08)
     ax, ax2 = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 2]})
     sl = slice(1, None)
     r, P0 = balance.r_nm[sl], balance.P0_mpa

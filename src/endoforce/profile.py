@@ -25,8 +25,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.interpolate import CubicSpline
-from scipy.optimize import curve_fit
 
 from endoforce.choices import PSI_FIT_MAX_NM
 from endoforce.results import Status
@@ -393,6 +391,10 @@ def mean_from_halves(halves: Sequence[Half], grid_step_nm: float = 0.5,
     bounded (depth within 3x the data's, e-folding radius within 3x the common range); a fit
     that ends on a bound has status "stopped". ``skipped`` is passed on to the result.
     """
+    # scipy is imported on use: the figures are drawn without it
+    from scipy.interpolate import CubicSpline
+    from scipy.optimize import curve_fit
+
     t0 = time.perf_counter()
     if depth_weights is not None and len(depth_weights) != len(halves):
         raise ValueError(f"{len(depth_weights)} depth weights for {len(halves)} halves")

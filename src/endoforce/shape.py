@@ -10,8 +10,6 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-from scipy.integrate import cumulative_trapezoid
-from scipy.interpolate import CubicSpline
 
 from endoforce.params import Params
 
@@ -75,6 +73,9 @@ class PsiPolynomial:
     def back_transform(self, n: int = 2001) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """s, r(s) = int cos psi ds, w(s) = w0 + int sin psi ds with w0 chosen so w -> 0 at the
         end is not assumed: w is returned relative to w(0) = 0."""
+        # scipy is imported on use: the figures are drawn without it
+        from scipy.integrate import cumulative_trapezoid
+
         s = np.linspace(0.0, self.s_max_nm, n)
         p = self.psi(s)
         return s, cumulative_trapezoid(np.cos(p), s, initial=0.0), \
@@ -89,6 +90,10 @@ def fit_psi_polynomial(r_nm: np.ndarray, w_nm: np.ndarray,
     depth int_0^s_max sin(psi) ds match the data's to first order in the fit: the back-transform
     then lands on the data's end height, which unconstrained fits miss at the data's edge.
     """
+    # scipy is imported on use: the figures are drawn without it
+    from scipy.integrate import cumulative_trapezoid
+    from scipy.interpolate import CubicSpline
+
     r = np.asarray(r_nm, float)
     w = np.asarray(w_nm, float)
     if r_fit_max_nm is not None:
@@ -124,6 +129,13 @@ class PsiPolynomialShape:
     def valid_max_nm(self) -> float:
         """Largest r covered by the polynomial's back-transform."""
         return float(self._tables[1][-1])
+
+    @property
+    def curve_nm(self) -> tuple[np.ndarray, np.ndarray]:
+        """(r, w) of the back-transform on its own arc-length grid, nm: the curve the profile
+        figure draws beside the Gaussian."""
+        _, r, w = self._tables
+        return r, w
 
     @cached_property
     def _tables(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -17,6 +17,7 @@ from matplotlib.colors import TwoSlopeNorm
 from matplotlib.figure import Figure
 
 from endoforce.meridian.balance import MeridianBalance
+from endoforce.plots import fixed_margins
 
 #: Arrows drawn along each half of the membrane picture.
 N_ARROWS = 24
@@ -34,7 +35,7 @@ def membrane_force_figure(b: MeridianBalance, title: str | None = None) -> Figur
     """The membrane's meridian, mirrored about the axis, coloured by the actin force's axial
     component f_A . e_z (blue: pulling into the cell), with arrows of the force vector."""
     m = b.meridian
-    fig = Figure(figsize=(6.4, 4.2), layout="constrained")
+    fig = fixed_margins((6.4, 4.2), left=0.8, bottom=0.55, right=0.2, top=0.35)
     ax = fig.subplots()
     fz = b.state.f_A_z_mpa
     lim = float(np.max(np.abs(fz))) or 1.0

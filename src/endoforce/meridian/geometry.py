@@ -19,7 +19,6 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-from scipy.integrate import cumulative_simpson
 
 #: A meridian has a neck when r falls past its widest point by at least this fraction of the
 #: widest radius (smaller dips are the wobble of a near-vertical wall, not a constriction).
@@ -30,6 +29,9 @@ AXIS_TOL_NM = 1e-9
 
 def _cumulative(y: np.ndarray, s: np.ndarray) -> np.ndarray:
     """int_0^s y ds on the grid, Simpson's rule (fourth order on smooth y), starting at 0."""
+    # scipy is imported on use: the figures are drawn without it
+    from scipy.integrate import cumulative_simpson
+
     if s.size < 3:
         return np.concatenate([[0.0], np.cumsum(0.5 * (y[1:] + y[:-1]) * np.diff(s))])
     return cumulative_simpson(y, x=s, initial=0.0)

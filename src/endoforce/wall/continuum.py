@@ -16,7 +16,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from functools import lru_cache
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -24,7 +24,7 @@ from scipy.optimize import brentq
 from threadpoolctl import threadpool_limits
 
 from endoforce.params import Params
-from endoforce.wall import fe
+from endoforce.wall import cache, fe
 from endoforce.wall.base import WallResult, turgor_balance_residual
 from endoforce.wall.contact import ContactSolution, facet_pressure, pressure_on_grid, solve_contact
 
@@ -37,6 +37,8 @@ GRADING_DEFAULT = 0.3
 _CLOSED_GAP = 1e-10
 #: Element formulations: "mixed" (Taylor-Hood u/p, locking-free, the default) or "displacement".
 FORMULATIONS = ("mixed", "displacement")
+#: The arrays of each face of the model (FaceNodes fields), as stored by :meth:`to_arrays`.
+_FACE_FIELDS = ("r_nm", "facet_nodes", "facet_weights", "facet_area_nm2")
 #: Held displacements of each body (docs/model.md §5): u_r on the axis and r = R_A (and the
 #: membrane's lower face), u_z on the membrane's lower face (w + delta) and the wall's top (0).
 MEMBRANE_SUPPORTS = {"dirichlet_r": f"{fe.AXIS}|{fe.OUTER}|{fe.MBOTTOM}", "dirichlet_z": fe.MBOTTOM}
@@ -70,14 +72,47 @@ class ContinuumWallModel:
         """Membrane-top z-displacement with delta = 0 and no contact, on the face nodes."""
         return self.load_map @ np.asarray(w(self.bottom.r_nm), dtype=float)
 
+    def to_arrays(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """(arrays, JSON header) of the model, as :mod:`endoforce.wall.cache` stores them."""
+        arrays = {f"{side}_{f}": getattr(getattr(self, side), f)
+                  for side in ("face", "bottom") for f in _FACE_FIELDS}
+        arrays.update(compliance_nm_per_pn=self.compliance_nm_per_pn, load_map=self.load_map)
+        header = {"n_dofs": int(self.n_dofs),
+                  "full_contact_stiffness_pn_per_nm": float(self.full_contact_stiffness_pn_per_nm),
+                  "info": {k: v for k, v in self.info.items()
+                           if v is None or isinstance(v, (str, int, float, bool))}}
+        return arrays, header
 
-@lru_cache(maxsize=16)
+    @classmethod
+    def from_arrays(cls, arrays: dict[str, np.ndarray], header: dict[str, Any]
+                    ) -> ContinuumWallModel | None:
+        """The model of :meth:`to_arrays`' output; None for arrays that are missing, of
+        inconsistent shapes or not finite (a damaged or foreign entry)."""
+        try:
+            face, bottom = (fe.FaceNodes(**{f: arrays[f"{side}_{f}"] for f in _FACE_FIELDS})
+                            for side in ("face", "bottom"))
+            model = cls(face=face, bottom=bottom,
+                        compliance_nm_per_pn=arrays["compliance_nm_per_pn"],
+                        load_map=arrays["load_map"],
+                        full_contact_stiffness_pn_per_nm=float(
+                            header["full_contact_stiffness_pn_per_nm"]),
+                        n_dofs=int(header["n_dofs"]), info=dict(header["info"]))
+        except (KeyError, TypeError, ValueError):
+            return None
+        n, m = face.r_nm.size, bottom.r_nm.size
+        finite = all(np.all(np.isfinite(a)) for a in arrays.values()
+                     if np.issubdtype(a.dtype, np.number))
+        shapes = model.compliance_nm_per_pn.shape == (n, n) and model.load_map.shape == (n, m)
+        ok = finite and shapes and np.isfinite(model.full_contact_stiffness_pn_per_nm)
+        return model if ok else None
+
+
 def build_continuum_model(R_A_nm: float, h_M_nm: float, mu_M_mpa: float, K_M_mpa: float,
                           h_W_nm: float, E_W_mpa: float, nu_W: float, h_contact_nm: float,
                           order: int, maxh_nm: float | None = None,
                           grading: float = GRADING_DEFAULT, formulation: str = "mixed",
                           vertices_at_nm: tuple[float, ...] = ()) -> ContinuumWallModel:
-    """Mesh, assemble and condense both layers (pure; cached on its hashable arguments)."""
+    """Mesh, assemble and condense both layers (pure: :func:`model_for` caches it)."""
     if order < 2:
         raise ValueError(f"element order {order} must be >= 2 (P1 locks at nu_W ~ 0.5)")
     if formulation not in FORMULATIONS:
@@ -121,16 +156,56 @@ def build_continuum_model(R_A_nm: float, h_M_nm: float, mu_M_mpa: float, K_M_mpa
                               n_dofs=membrane.n_dofs + wall.n_dofs, info=info)
 
 
-def model_for(params: Params, *, h_contact_nm: float = H_CONTACT_DEFAULT_NM, order: int = 2,
+def model_key(params: Params, *, h_contact_nm: float = H_CONTACT_DEFAULT_NM, order: int = 2,
               maxh_nm: float | None = None, grading: float = GRADING_DEFAULT,
               formulation: str = "mixed", vertices_at_nm: tuple[float, ...] = ()
-              ) -> ContinuumWallModel:
-    """The (cached) condensed model for the wall/membrane parameters of ``params``."""
-    return build_continuum_model(float(params.R_A), float(params.h_M), float(params.mu_M),
-                                 float(params.K_M_eff), float(params.h_W), float(params.E_W),
-                                 float(params.nu_W), float(h_contact_nm), int(order),
-                                 None if maxh_nm is None else float(maxh_nm), float(grading),
-                                 str(formulation), tuple(float(v) for v in vertices_at_nm))
+              ) -> tuple[Any, ...]:
+    """The arguments of :func:`build_continuum_model` for the wall/membrane parameters of
+    ``params`` and these mesh options: everything the condensed model depends on."""
+    return (float(params.R_A), float(params.h_M), float(params.mu_M), float(params.K_M_eff),
+            float(params.h_W), float(params.E_W), float(params.nu_W), float(h_contact_nm),
+            int(order), None if maxh_nm is None else float(maxh_nm), float(grading),
+            str(formulation), tuple(float(v) for v in vertices_at_nm))
+
+
+#: Condensed models of this process by key (the most recent :data:`_KEPT`).
+_MODELS: dict[tuple[Any, ...], ContinuumWallModel] = {}
+_KEPT = 16
+#: Name of the model's entries in :mod:`endoforce.wall.cache`.
+CACHE_NAME = "wall-model"
+
+
+def _stamp() -> str:
+    """The code that builds a model: this module and :mod:`endoforce.wall.fe`."""
+    return cache.code_stamp(str(Path(fe.__file__).resolve()), str(Path(__file__).resolve()))
+
+
+def stored_model(key: tuple[Any, ...]) -> ContinuumWallModel | None:
+    """The model of ``key`` from :mod:`endoforce.wall.cache`, or None."""
+    got = cache.load(CACHE_NAME, key, _stamp())
+    return None if got is None else ContinuumWallModel.from_arrays(*got)
+
+
+def cached_model(key: tuple[Any, ...]) -> tuple[ContinuumWallModel, str]:
+    """(model, where it came from): "memory" (this process built or read it before), "disk"
+    (:mod:`endoforce.wall.cache`, written by an earlier process) or "built" (now, then
+    stored there)."""
+    if key in _MODELS:
+        return _MODELS[key], "memory"
+    model, source = stored_model(key), "disk"
+    if model is None:
+        model, source = build_continuum_model(*key), "built"
+        cache.store(CACHE_NAME, key, _stamp(), *model.to_arrays())
+    if len(_MODELS) >= _KEPT:
+        del _MODELS[next(iter(_MODELS))]
+    _MODELS[key] = model
+    return model, source
+
+
+def model_for(params: Params, **mesh_options: Any) -> ContinuumWallModel:
+    """The (cached) condensed model for the wall/membrane parameters of ``params``;
+    ``mesh_options`` as :func:`model_key`."""
+    return cached_model(model_key(params, **mesh_options))[0]
 
 
 @dataclass(frozen=True)
@@ -224,11 +299,9 @@ def solve_continuum_wall(w: Callable[[np.ndarray], np.ndarray], params: Params,
         raise ValueError(f"h_contact_nm={h_contact_nm} must be positive")
     # The dense work is on a few hundred unknowns: BLAS threads only contend with each other.
     with threadpool_limits(limits=1, user_api="blas"):
-        hits = build_continuum_model.cache_info().hits
-        model = model_for(params, h_contact_nm=h_contact_nm, order=order, maxh_nm=maxh_nm,
-                          grading=grading, formulation=formulation,
-                          vertices_at_nm=tuple(vertices_at_nm))
-        cached = build_continuum_model.cache_info().hits > hits
+        model, source = cached_model(model_key(
+            params, h_contact_nm=h_contact_nm, order=order, maxh_nm=maxh_nm, grading=grading,
+            formulation=formulation, vertices_at_nm=tuple(vertices_at_nm)))
         t_model = time.perf_counter() - t0
 
         t1 = time.perf_counter()
@@ -249,7 +322,8 @@ def solve_continuum_wall(w: Callable[[np.ndarray], np.ndarray], params: Params,
     start = float(face.r_nm[touching[0]]) if touching.size else float("nan")
     info = dict(model.info)
     info.update({
-        "cached_model": cached,
+        "cached_model": source != "built",
+        "model_source": source,
         "contact_method": bal.contact.method,
         "balance_evaluations": bal.evaluations,
         "contact_force_pn": float(np.sum(bal.contact.force_pn)),

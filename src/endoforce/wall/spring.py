@@ -6,7 +6,6 @@ import time
 from collections.abc import Callable
 
 import numpy as np
-from scipy.optimize import brentq
 
 from endoforce.params import Params
 from endoforce.wall.base import WallResult, disk_force_pn, turgor_balance_residual
@@ -39,6 +38,9 @@ def solve_spring_wall(w: Callable[[np.ndarray], np.ndarray], params: Params,
     k_factor : multiplies E_W / h_W when ``k_mpa_per_nm`` is not given; "calibrated" is
         :data:`SPRING_K_FACTOR_CALIBRATED`.
     """
+    # scipy is imported on use: the figures are drawn without it
+    from scipy.optimize import brentq
+
     t0 = time.perf_counter()
     factor = spring_k_factor(k_factor)
     k = factor * params.k_spring_mpa_per_nm if k_mpa_per_nm is None else float(k_mpa_per_nm)

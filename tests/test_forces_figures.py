@@ -1,0 +1,58 @@
+"""The figures of ``endoforce forces`` (profile, coat force, force balance, membrane force):
+fixed margins that hold every label, and drawn without scipy (docs/architecture.md,
+"Background work")."""
+
+import pickle
+import subprocess
+import sys
+
+import pytest
+from tests.conftest import EXAMPLE_PROFILES, SHARED_DATA
+from tests.layout import assert_laid_out
+
+from endoforce.background import _build
+from endoforce.params import Params
+from endoforce.stages import forces
+
+TOMO14 = SHARED_DATA / "Membrane_2018June_Tomo14_Early_Invagination.txt"
+#: The figures laid out with fixed margins (endoforce.plots.fixed_margins), and their axes.
+FIXED = {"forces.png": 2, "coat_force.png": 1, "profile.png": 1, "membrane_force.png": 2}
+
+CASES = {
+    "baseline": dict(params=Params()),
+    # traced halves in grey behind the mean, and the spring bed's curve in the legend
+    "traced": dict(params=Params(), profiles=[EXAMPLE_PROFILES]),
+    # a real tomogram's 176 nm Gaussian (it sits on its bound): long tick labels
+    "tomo14": dict(params=Params(), profiles=[TOMO14], voxel_nm=1.0, profile_fit="gaussian",
+                   wall="spring"),
+    # four times the turgor and a coat four times as stiff: larger numbers on the force axes
+    "strong": dict(params=Params().replace(P0=2.0, kappa_CGP=4 * Params().kappa_CGP)),
+}
+
+
+@pytest.fixture(scope="module", params=sorted(CASES))
+def jobs(request, tmp_path_factory):
+    run = forces(**CASES[request.param])
+    return run.figure_jobs(tmp_path_factory.mktemp(request.param))
+
+
+def test_every_fixed_margin_figure_holds_its_labels(jobs):
+    drawn = [j for j in jobs if j.path.name in FIXED]
+    assert {j.path.name for j in drawn} == set(FIXED)
+    for j in drawn:
+        fig = _build(j.figure)(*j.args)
+        assert fig.get_layout_engine() is None and not j.save_kwargs, j.path.name
+        assert_laid_out(fig, n_axes=FIXED[j.path.name])
+
+
+def test_the_figures_are_drawn_without_scipy(jobs, tmp_path):
+    """What the background process imports to draw them: matplotlib, numpy, endoforce's
+    result and figure modules, no scipy (0.4 s of every drawing process's start)."""
+    code = ("import pickle, sys\n"
+            "from endoforce.background import draw_jobs\n"
+            "failures = draw_jobs(pickle.loads(sys.stdin.buffer.read()))\n"
+            "print(failures, sorted(m for m in sys.modules if m.split('.')[0] == 'scipy'))\n")
+    res = subprocess.run([sys.executable, "-c", code], input=pickle.dumps(jobs),
+                         capture_output=True, check=True)
+    assert res.stdout.decode().split() == ["[]", "[]"]
+    assert all(j.path.stat().st_size > 1000 for j in jobs)
