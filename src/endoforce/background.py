@@ -159,8 +159,9 @@ def _serve(inbox: Any, outbox: Any) -> None:
     ("draw", id, jobs, processes) or ("call", id, target, args); None ends it."""
     import matplotlib.backends.backend_agg  # noqa: F401 - imported while the parent computes
 
-    import endoforce.plots  # noqa: F401
+    import endoforce.plots
 
+    endoforce.plots.warm_up()
     _active.set(None)  # the parent's worker is not this process's: its calls draw here
     ctx = multiprocessing.get_context("fork")
     while (message := inbox.get()) is not None:

@@ -146,6 +146,17 @@ def wall_sensitivity_figures(sens: Any) -> tuple[Figure, Figure]:
 PNG_COMPRESS_LEVEL = 1
 
 
+def warm_up() -> None:
+    """Draw a small figure with plain and math text into memory: matplotlib loads its font and
+    builds its mathtext parser once, in a process that waits for figures to draw (the
+    background worker, whose forked helpers inherit both), not at the first figure."""
+    import io
+
+    fig = Figure(figsize=(1.0, 1.0))
+    fig.subplots().set_title(r"$f_A$ (MPa)")
+    fig.savefig(io.BytesIO(), format="png", dpi=50)
+
+
 def save(fig: Figure, path: str | Path, dpi: int = 150, **savefig_kwargs: Any) -> Path:
     """Write ``fig`` as PNG (figures here are plain ``Figure`` objects: no pyplot state).
 
