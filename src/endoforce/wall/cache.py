@@ -3,10 +3,10 @@ model (docs/wall.md, "Cache").
 
 The condensed model (:class:`endoforce.wall.continuum.ContinuumWallModel`) depends only on the
 wall and membrane parameters and the mesh options (its *key*), never on the membrane profile.
-Building it takes NGSolve's import and a meshing, an assembly and a condensation: about 0.6 s
-of every fresh ``endoforce forces``, ``growth``, ``invert`` or ``run`` on the project's 2-core
-machine (benchmarks/RESULTS.md). Once built its arrays are written here as one ``.npz`` file
-(arrays and a JSON header, no pickles) named by a hash of
+Building it takes NGSolve's import and a meshing, an assembly and a condensation in every
+fresh ``endoforce forces``, ``growth``, ``invert`` or ``run`` (benchmarks/RESULTS.md). Once
+built, its arrays are written here as one ``.npz`` file (arrays and a JSON header, no pickles)
+named by a hash of
 
 * the key (every float written exactly, by ``float.hex``),
 * the *stamp* of the code: the versions of NGSolve and numpy and the source of the modules that
