@@ -69,7 +69,12 @@ def coat_figure(balance: ForceBalance, curves: dict[str, np.ndarray] | None = No
     if curves is None:
         curves = coat_variants(balance.shape, balance.params, r)
     for variant, f_cgp in curves.items():
-        ax.plot(r, f_cgp, label=variant)
+        # with the tanh forms the preferred-curvature coat is the tanh coat (docs/model.md §4):
+        # dashed, and said so, so that it does not hide the other without a word
+        same = variant != "tanh" and "tanh" in curves and np.allclose(
+            f_cgp, curves["tanh"], rtol=1e-9, atol=1e-12)
+        ax.plot(r, f_cgp, "--" if same else "-",
+                label=f"{variant} (identical to tanh)" if same else variant)
     ax.axhline(0, color="0.6", lw=0.6)
     ax.set(xlabel="r (nm)", ylabel=r"$f_{CGP}$ (MPa)", title="Coat force density")
     ax.legend(fontsize=8)
