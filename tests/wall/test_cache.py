@@ -126,6 +126,17 @@ def test_the_default_folder_follows_xdg(monkeypatch, tmp_path):
     assert cache.cache_dir() == tmp_path / "endoforce"
 
 
+def test_no_home_folder_means_no_cache(monkeypatch):
+    monkeypatch.delenv(cache.ENV, raising=False)
+    monkeypatch.delenv("XDG_CACHE_HOME", raising=False)
+
+    def no_home():
+        raise RuntimeError("Could not determine home directory.")
+
+    monkeypatch.setattr(cache.Path, "home", staticmethod(no_home))
+    assert cache.cache_dir() is None
+
+
 def test_a_folder_that_cannot_be_written_is_passed_over(tmp_path, monkeypatch):
     blocker = tmp_path / "a file"
     blocker.write_text("")

@@ -51,7 +51,12 @@ def cache_dir() -> Path | None:
     given = os.environ.get(ENV)
     if given is not None:
         return None if given.strip().lower() in _OFF else Path(given).expanduser()
-    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    base = os.environ.get("XDG_CACHE_HOME")
+    if not base:
+        try:
+            base = Path.home() / ".cache"
+        except (KeyError, RuntimeError):  # no home folder (e.g. a bare container user)
+            return None
     return Path(base) / "endoforce"
 
 
