@@ -1,6 +1,6 @@
 """The figures of ``endoforce forces`` (profile, coat force, force balance, membrane force):
 fixed margins that hold every label, and drawn without scipy (docs/architecture.md,
-"Background work")."""
+"Drawing without scipy")."""
 
 import pickle
 import subprocess

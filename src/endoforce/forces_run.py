@@ -123,10 +123,10 @@ class ForcesRun:
         if self.balance is not None:
             b = self.balance
             others = [("$f_A$ spring bed", self.spring)] if self.spring is not None else []
-            # in this order two processes split them evenly: forces.png, the dearest,
-            # and coat_force.png in one, the profile and membrane_force.png in the other
-            # the curves that take scipy are computed here: the drawing process need not
-            # import it (docs/architecture.md, "Background work")
+            # The curves that take scipy are computed here, so the drawing process need not
+            # import it (docs/architecture.md, "Drawing without scipy"). In this order two
+            # processes split the figures evenly: forces.png (the dearest) and coat_force.png
+            # in one, profile.png and membrane_force.png in the other.
             psi = psi_polynomial_shape(b.shape, self.mean_profile, self.poly_fit_max_nm).curve_nm
             jobs += [job(f"{plots}:forces_figure", b, others, path=out / "forces.png"),
                      job(f"{plots}:coat_figure", b, coat_variants(b.shape, b.params, b.r_nm[1:]),

@@ -28,8 +28,8 @@ def fixed_margins(figsize: tuple[float, float], left: float, bottom: float, righ
 
     The figures of ``endoforce forces`` are drawn this way: one draw per figure, against the
     two of a tight box or of constrained layout (benchmarks/RESULTS.md, issue 11). The margins
-    hold their labels and tick labels with room to spare; tests/test_figure_margins.py checks
-    that nothing is clipped or overlaps, on the baseline and on traced profiles.
+    hold their labels and tick labels with room to spare; tests/test_forces_figures.py checks
+    that nothing is clipped or overlaps, on the baseline, traced profiles and larger forces.
     """
     width, height = figsize
     fig = Figure(figsize=figsize)
