@@ -26,6 +26,8 @@ import ngsolve as ngs
 import numpy as np
 import scipy.sparse as sp
 
+from endoforce.actin.factor import storage
+
 
 class PointAssembly:
     """B at the integration points of a body and the sums above.
@@ -113,12 +115,8 @@ class PointAssembly:
 def _storage_map(matrix: Any, el_dofs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(position in the matrix's value array, mask) of each element-matrix entry (flattened
     (n_el, n_loc, n_loc)) that the matrix stores (lower triangle only, if it is stored so)."""
-    vals, cols, ptr = matrix.CSR()
-    cols = np.asarray(cols).astype(np.int64)
-    ptr = np.asarray(ptr).astype(np.int64)
-    n = len(ptr) - 1
-    rows = np.repeat(np.arange(n), np.diff(ptr))
-    lower = bool(np.all(cols <= rows))  # symmetric storage, else the full pattern
+    rows, cols, lower = storage(matrix)  # not mirrored: each stored value is summed once
+    n = matrix.height
     keys = rows * n + cols
     order = np.argsort(keys, kind="stable")  # CSR keys are sorted already: the identity
     r = np.repeat(el_dofs, el_dofs.shape[1], axis=1).ravel()  # row dof of entry (e, a, b)

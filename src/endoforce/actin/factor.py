@@ -78,15 +78,22 @@ class TangentFactor:
         return out
 
 
-def stored_entries(mat: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(row, col, k) of every entry of the full matrix ``mat`` (an NGSolve sparse matrix), k its
-    index in ``mat.AsVector()``: the stored CSR pattern, with the off-diagonal entries
-    mirrored where only the lower triangle is stored (a symmetric matrix may be either)."""
-    vals, cols, indptr = mat.CSR()
+def storage(mat: Any) -> tuple[np.ndarray, np.ndarray, bool]:
+    """(row, col) of each value of ``mat.AsVector()`` (an NGSolve sparse matrix), in storage
+    order, and whether only the lower triangle is stored (a symmetric matrix may be either)."""
+    _, cols, indptr = mat.CSR()
     c = np.asarray(cols).astype(np.int64)
     r = np.repeat(np.arange(len(indptr) - 1), np.diff(np.asarray(indptr).astype(np.int64)))
-    k = np.arange(len(np.asarray(vals)))
-    if np.all(c <= r):  # lower-triangle storage: mirror the off-diagonal entries
+    return r, c, bool(np.all(c <= r))
+
+
+def stored_entries(mat: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(row, col, k) of every entry of the full matrix ``mat`` (an NGSolve sparse matrix), k its
+    index in ``mat.AsVector()``: the stored pattern (:func:`storage`), with the off-diagonal
+    entries mirrored where only the lower triangle is stored."""
+    r, c, lower = storage(mat)
+    k = np.arange(len(r))
+    if lower:
         off = c != r
         r, c, k = np.r_[r, c[off]], np.r_[c, r[off]], np.r_[k, k[off]]
     return r, c, k
