@@ -238,13 +238,17 @@ class GrowthBody:
         self.q_np[:] = q
 
     # ------------------------------------------------------------------ assembly
+    def _point_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """(h (n_ip, 5), the growth q * depth (n_ip,)) at the integration points of the current
+        state (numpy assembly)."""
+        return self._points.gradient(self.u_np), self.q_np * self._depth_ip
+
     def _response(self, derivatives: int, *, tangent: bool = True, growth: bool = True
                   ) -> tuple[np.ndarray | None, ...]:
         """(Psi, P, A, dP/dq) at the integration points of the current state (numpy assembly),
         up to the given derivative order (0: Psi only, 1: Psi and P, 2: all; ``tangent`` /
         ``growth`` False leave A / dP/dq out, None, in the Fung law)."""
-        h = self._points.gradient(self.u_np)
-        growth_ip = self.q_np * self._depth_ip
+        h, growth_ip = self._point_state()
         if self.options.linear:
             psi, P, A, dP_dg = linear_arrays(h, growth_ip, self.material)
             return psi, P, A, dP_dg * self._depth_ip[:, None]
@@ -373,8 +377,7 @@ class GrowthBody:
         """(J_e, max principal elastic strain) at every integration point."""
         if self._points is None:
             return self._at_ip(self._Je_cf), self._at_ip(self._strain_cf)
-        h = self._points.gradient(self.u_np)
-        growth = self.q_np * self._depth_ip
+        h, growth = self._point_state()
         Fe = None
         if not self.options.linear:
             Fe = (h + np.asarray(IDENTITY)).T

@@ -33,6 +33,12 @@ def _interp_weights(xi: np.ndarray, xp: np.ndarray) -> tuple[np.ndarray, np.ndar
     return k, s
 
 
+def _interp_columns(xi: np.ndarray, xp: np.ndarray, fp: np.ndarray) -> np.ndarray:
+    """``np.interp(xi, xp, fp[:, j])`` for every column j of ``fp`` at once."""
+    k, s = _interp_weights(xi, xp)
+    return (1 - s)[:, None] * fp[k] + s[:, None] * fp[k + 1]
+
+
 def _spatial_derivative(body: GrowthBody, recovery: FaceRecovery, result: GrowthResult,
                         df_ref: np.ndarray, dur_c: np.ndarray, ddur_c: np.ndarray,
                         stretches: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
@@ -43,8 +49,7 @@ def _spatial_derivative(body: GrowthBody, recovery: FaceRecovery, result: Growth
     R = recovery.R
     xi = result.r_nm
     if body.options.linear:
-        k, s = _interp_weights(xi, R)
-        dfi = (1 - s)[:, None] * df_ref[k] + s[:, None] * df_ref[k + 1]
+        dfi = _interp_columns(xi, R, df_ref)
         dfi[xi > R[-1]] = 0.0
         return dfi
     lam_r, lam_t = (a[:, None] for a in stretches)
@@ -56,11 +61,12 @@ def _spatial_derivative(body: GrowthBody, recovery: FaceRecovery, result: Growth
     df_sp = df_ref / Js - f_ref * (dlam_r * lam_t + lam_r * dlam_t) / Js ** 2
     x = result.face_x_nm
     f_sp = result.face_f_mpa
-    k = np.clip(np.searchsorted(x, xi, side="right") - 1, 0, len(x) - 2)
+    # s = (xi - x_k) / (x_k+1 - x_k), and x moves with c by u_r: ds/dc (s is clipped only
+    # outside [x_0, x_end], where the derivative is 0)
+    k, s = _interp_weights(xi, x)
     dxk = (x[k + 1] - x[k])[:, None]
-    offset = (xi - x[k])[:, None]
-    s = offset / dxk
-    ds = (-dur_c[k] * dxk - offset * (dur_c[k + 1] - dur_c[k])) / dxk ** 2
+    s = s[:, None]
+    ds = (-dur_c[k] - s * (dur_c[k + 1] - dur_c[k])) / dxk
     dfi = (1 - s) * df_sp[k] + s * df_sp[k + 1] + (f_sp[k + 1] - f_sp[k])[:, None] * ds
     dfi[(xi > x[-1]) | (xi < x[0])] = 0.0
     return dfi
@@ -107,8 +113,7 @@ def traction_sensitivity(body: GrowthBody, recovery: FaceRecovery, result: Growt
             stretches = recovery.stretches(*recovery.displacement_samples(body.u_np))
             out = _spatial_derivative(body, recovery, result, df_ref, dur_c, ddur_c, stretches)
         else:
-            k, s = _interp_weights(result.r_nm, recovery.R)
-            out = (1 - s)[:, None] * df_ref[k] + s[:, None] * df_ref[k + 1]
+            out = _interp_columns(result.r_nm, recovery.R, df_ref)
             out[result.r_nm > body.face_length_nm] = 0.0
     if not with_face:
         return out
