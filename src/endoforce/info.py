@@ -61,10 +61,10 @@ def blas_threads() -> list[dict[str, Any]]:
 def wall_cache() -> dict[str, Any]:
     """The folder of the wall-model cache (docs/wall.md, "Cache"; None when it is off), and
     the number and total size of its models."""
-    from endoforce.wall.cache import cache_dir
+    from endoforce.wall.cache import cache_dir, entries
+    from endoforce.wall.continuum import CACHE_NAME
 
-    folder = cache_dir()
-    files = sorted(folder.glob("wall-model-*.npz")) if folder and folder.is_dir() else []
+    folder, files = cache_dir(), entries(CACHE_NAME)
     return {"dir": None if folder is None else str(folder), "models": len(files),
             "bytes": sum(f.stat().st_size for f in files)}
 

@@ -167,7 +167,8 @@ def save(fig: Figure, path: str | Path, dpi: int = 150, **savefig_kwargs: Any) -
 
     With ``bbox_inches="tight"`` the figure's layout engine is switched off first: the tight
     box already takes in every label, and constrained layout would lay the figure out twice
-    more (the forces figures: 0.72 s against 0.95 s for the four, benchmarks/RESULTS.md).
+    more (benchmarks/RESULTS.md, issue 11; the forces figures now have fixed margins instead,
+    :func:`fixed_margins`).
     """
     path = Path(path)
     if savefig_kwargs.get("bbox_inches") == "tight":

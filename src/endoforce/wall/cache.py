@@ -93,6 +93,12 @@ def path_for(name: str, key: tuple[Any, ...], stamp: str) -> Path | None:
     return folder / f"{name}-{digest[:32]}.npz"
 
 
+def entries(name: str) -> list[Path]:
+    """The files of kind ``name`` in the cache folder (none with the cache off)."""
+    folder = cache_dir()
+    return sorted(folder.glob(f"{name}-*.npz")) if folder and folder.is_dir() else []
+
+
 def load(name: str, key: tuple[Any, ...], stamp: str
          ) -> tuple[dict[str, np.ndarray], dict[str, Any]] | None:
     """(arrays, header) of the stored entry, or None: no cache, no file, a file that cannot be
