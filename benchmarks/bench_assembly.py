@@ -54,8 +54,7 @@ def main() -> None:
     def values(name: str, op: str) -> np.ndarray:
         body = bodies[name]
         if op == "tangent":
-            body._assemble_tangent()
-            return body.tangent.mat.AsVector().FV().NumPy().copy()
+            return body.assembler.tangent_values(body.u_np, body.q_np)
         if op == "residual":
             return body.assemble_residual().copy()
         if op == "energy":
@@ -82,13 +81,12 @@ def main() -> None:
               f"{best['ngsolve', op] / best['numpy', op]:.2f} | {diff:.1e} |")
 
     factor = fast.body._inv
-    fast.body._assemble_tangent()
-    vals = np.asarray(fast.body.tangent.mat.AsVector().FV().NumPy())[factor._gather]
+    values = fast.body.assembler.tangent_values(fast.body.u_np, fast.body.q_np)
+    vals = values[factor._gather]
     A = sp.csc_matrix((vals, factor._indices, factor._indptr), shape=factor._shape)
     fixed, ordering = np.inf, np.inf
     for _ in range(args.rounds):
-        fixed = min(fixed, per_call_ms(lambda: factor.factorise(fast.body.tangent.mat),
-                                       args.calls))
+        fixed = min(fixed, per_call_ms(lambda: factor.factorise(values), args.calls))
         ordering = min(ordering, per_call_ms(lambda: spl.splu(
             A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
             options=dict(SymmetricMode=True)), args.calls))

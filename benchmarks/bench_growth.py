@@ -50,19 +50,20 @@ def _unit_costs(model: GrowthModel, result, clock=time.perf_counter) -> tuple[fl
     """(factorise + solve, assemble tangent + residual) at the converged state, seconds."""
     body = model.body
     body.load(result.state.u, result.state.q)
-    vec = body.u.vec.CreateVector()
     with body.threads():
-        body.assemble_residual()
+        r = body.assemble_residual()
         body.factorise()
+        values = body.tangent_values()
+        factor = body._inv
 
         def factor_solve() -> None:
             # the numeric refactorisation alone (factorise() also assembles the tangent)
-            body._inv.Update()
-            body.solve_tangent(body.residual.vec, vec)
+            factor.factorise(values)
+            body.solve_tangent(r)
 
         def assemble() -> None:
-            body.tangent.Assemble()
-            body.residual.Assemble()
+            body.assembler.tangent_values(body.u_np, body.q_np)
+            body.assemble_residual()
         return _best(factor_solve, 20, clock), _best(assemble, 20, clock)
 
 

@@ -9,15 +9,16 @@ of a shared machine falls on all of them alike. Reported: the minimum wall time 
 minimum CPU time (user + system of the child) over the repeats, seconds. A tree whose command
 does not know an option (the old sources have no ``--no-figures``) shows "n/a".
 
-The condensed wall model's disk cache (endoforce.wall.cache, trees that have it):
-``--wall-cache warm`` (default) times the processes of a user who has run any command once:
-a fresh cache folder of this run is filled by one untimed ``forces --no-figures`` per tree
-first; ``--wall-cache off`` times a first run ever (``ENDOFORCE_CACHE_DIR=off``, every
-process builds the model). Older trees build it either way.
+The disk cache (endoforce.cache, trees that have it: the condensed wall model, and the growth
+body's discretisation where the tree caches it): ``--cache warm`` (default) times the
+processes of a user who has run a growth command once: a fresh cache folder of this run is
+filled by one untimed ``growth --no-figures`` per tree first; ``--cache off`` times a first
+run ever (``ENDOFORCE_CACHE_DIR=off``, every process builds everything). Older trees build it
+either way. (``--wall-cache`` is the option's older name.)
 
 Run: .venv/bin/python benchmarks/bench_startup.py --pythonpath /tmp/base11/src \
          --pythonpath src [--repeats 5] [--cases help,forces,forces-nofig,growth,growth-nofig]
-         [--wall-cache warm|off]
+         [--cache warm|off]
 (``--cases run,invert`` time the whole ``endoforce run`` and ``invert``; the median is printed
 beside the minimum.)
 """
@@ -76,15 +77,15 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--cases", default=DEFAULT_CASES,
                     help=f"comma-separated, of {', '.join(CASES)}")
-    ap.add_argument("--wall-cache", choices=("warm", "off"), default="warm",
-                    help="the wall model's disk cache: filled before timing, or off")
+    ap.add_argument("--cache", "--wall-cache", dest="cache", choices=("warm", "off"),
+                    default="warm", help="the disk cache: filled before timing, or off")
     opts = ap.parse_args()
     cases = opts.cases.split(",")
     cache_dir = tempfile.TemporaryDirectory(prefix="bench-startup-cache-")
-    cache = cache_dir.name if opts.wall_cache == "warm" else "off"
-    if opts.wall_cache == "warm":
+    cache = cache_dir.name if opts.cache == "warm" else "off"
+    if opts.cache == "warm":
         for tree in opts.pythonpath:
-            run_once(tree, CASES["forces-nofig"], cache)
+            run_once(tree, CASES["growth-nofig"], cache)
     times: dict[tuple[str, str], list[tuple[float, float]]] = {}
     failed: set[tuple[str, str]] = set()
     for _ in range(opts.repeats):
@@ -99,7 +100,7 @@ def main() -> None:
                     times.setdefault((case, tree), []).append(got)
     load = os.getloadavg()
     print(f"# {os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} "
-          f"after the runs; wall cache {opts.wall_cache}; min of {opts.repeats} repeats, "
+          f"after the runs; cache {opts.cache}; min of {opts.repeats} repeats, "
           "seconds (wall / CPU; median wall)")
     print("| case | " + " | ".join(opts.pythonpath) + " |")
     print("|---|" + "---|" * len(opts.pythonpath))

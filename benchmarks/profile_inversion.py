@@ -95,7 +95,10 @@ def adjoint_vs_direct(fb, params: Params, res) -> None:
     body.load(fit.state.u, fit.state.q)
     body.factorise()
     n_out, n_basis = len(fb.r_nm), len(res.coeffs)
+    # the block back-solve (this tree: solve_tangent; session-4 trees: solve_tangent_many)
     solve_many = getattr(body, "solve_tangent_many", None)
+    if solve_many is None and not hasattr(body, "u"):
+        solve_many = body.solve_tangent
     rng = np.random.default_rng(0)
     for label, k in (("direct (n_basis)", n_basis), ("adjoint (n_outputs)", n_out)):
         rhs = rng.standard_normal((body.ndof, k))

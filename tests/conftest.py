@@ -17,10 +17,10 @@ EXAMPLE_PROFILES = REPO / "examples" / "synthetic_profiles.csv"
 
 
 def pytest_configure(config: pytest.Config) -> None:
-    # The condensed wall models of this run, in a folder of its own (endoforce.wall.cache):
+    # The condensed wall models of this run, in a folder of its own (endoforce.cache):
     # nothing of an earlier run or of the user's cache is read; the CLI tests' processes
     # inherit it.
-    from endoforce.wall.cache import ENV
+    from endoforce.cache import ENV
 
     os.environ[ENV] = tempfile.mkdtemp(prefix="endoforce-test-cache-")
 

@@ -271,7 +271,7 @@ def test_info_lists_versions_threads_and_cores():
     assert any(ln.startswith("ngsolve threads: ") and "TaskManager" in ln for ln in lines)
     assert any(ln.startswith("blas: ") and " threads " in ln for ln in lines)
     # the suite's own cache folder (tests/conftest.py)
-    assert any(ln.startswith(f"wall-model cache: {os.environ['ENDOFORCE_CACHE_DIR']} (")
+    assert any(ln.startswith(f"cache: {os.environ['ENDOFORCE_CACHE_DIR']} (")
                for ln in lines)
 
 

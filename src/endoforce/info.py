@@ -1,4 +1,4 @@
-"""What ``endoforce info`` prints: versions, threads, cores and the wall-model cache of this
+"""What ``endoforce info`` prints: versions, threads, cores and the disk cache of this
 installation (docs/model.md §10).
 
 Nothing here imports a solver on import; :func:`environment` imports NGSolve and the numeric
@@ -58,15 +58,17 @@ def blas_threads() -> list[dict[str, Any]]:
             for p in threadpool_info()]
 
 
-def wall_cache() -> dict[str, Any]:
-    """The folder of the wall-model cache (docs/wall.md, "Cache"; None when it is off), and
-    the number and total size of its models."""
-    from endoforce.wall.cache import cache_dir, entries
-    from endoforce.wall.continuum import CACHE_NAME
+def disk_cache() -> dict[str, Any]:
+    """The folder of the disk cache (docs/architecture.md, "Cache"; None when it is off), the
+    number of its condensed wall models and growth discretisations, and their total size."""
+    from endoforce.actin.discretisation import CACHE_NAME as GROWTH
+    from endoforce.cache import cache_dir, entries
+    from endoforce.wall.continuum import CACHE_NAME as WALL
 
-    folder, files = cache_dir(), entries(CACHE_NAME)
-    return {"dir": None if folder is None else str(folder), "models": len(files),
-            "bytes": sum(f.stat().st_size for f in files)}
+    folder, walls, growth = cache_dir(), entries(WALL), entries(GROWTH)
+    return {"dir": None if folder is None else str(folder), "wall_models": len(walls),
+            "growth_meshes": len(growth),
+            "bytes": sum(f.stat().st_size for f in walls + growth)}
 
 
 def environment() -> dict[str, Any]:
@@ -80,7 +82,7 @@ def environment() -> dict[str, Any]:
         "cores_machine": os.cpu_count(),
         "ngsolve_threads": ngsolve_threads(),
         "blas": blas_threads(),
-        "wall_cache": wall_cache(),
+        "cache": disk_cache(),
     }
 
 
@@ -101,8 +103,8 @@ def format_environment(env: dict[str, Any]) -> list[str]:
     for pool in env["blas"]:
         lines.append(f"blas: {pool['library']} {pool['version']}, {pool['threads']} threads "
                      f"({pool['path']})")
-    cache = env["wall_cache"]
-    lines.append("wall-model cache: off" if cache["dir"] is None else
-                 f"wall-model cache: {cache['dir']} ({cache['models']} models, "
-                 f"{cache['bytes'] / 1e6:.1f} MB)")
+    cache = env["cache"]
+    lines.append("cache: off" if cache["dir"] is None else
+                 f"cache: {cache['dir']} ({cache['wall_models']} wall models, "
+                 f"{cache['growth_meshes']} growth meshes, {cache['bytes'] / 1e6:.1f} MB)")
     return lines

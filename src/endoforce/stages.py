@@ -268,7 +268,7 @@ class GrowthRun:
 
     def summary(self) -> dict[str, Any]:
         """summary.json of ``endoforce growth`` (docs/model.md §10)."""
-        from endoforce.inverse import fit_error
+        from endoforce.inverse.metrics import fit_error
 
         out = self.target.summary() if self.target is not None else {}
         grown = self.growth.summary()

@@ -1,5 +1,6 @@
 """The numpy point sums of actin/assembly.py against NGSolve's symbolic forms of the same
-energy (GrowthOptions.assembly "numpy" against "ngsolve"), Fung and linear, at a grown state.
+energy (GrowthOptions.assembly "numpy" against "ngsolve", actin/fe.py), Fung and linear, at a
+grown state.
 
 Both evaluate the same closed forms at the same integration points, so they must agree to
 round-off: tolerances 1e-12 relative to the largest entry (measured: <= 3e-14).
@@ -52,10 +53,16 @@ def test_energy_and_residual_agree(bodies):
 
 def test_tangent_fills_the_same_matrix(bodies):
     fast, ref = bodies
-    fast._assemble_tangent()
-    ref._assemble_tangent()
-    assert _close(fast.tangent.mat.AsVector().FV().NumPy(),
-                  ref.tangent.mat.AsVector().FV().NumPy())
+    assert _close(fast.assembler.tangent_values(fast.u_np, fast.q_np),
+                  ref.assembler.tangent_values(ref.u_np, ref.q_np))
+
+
+def test_snapshot_fields_agree(bodies):
+    """The Fig. 5 fields at the points (G_zz, sigma_zz, J_e): numpy against NGSolve's CFs."""
+    fast, ref = bodies
+    mine, theirs = (body.assembler.fields(body.u_np, body.q_np) for body in (fast, ref))
+    for name in ("G_zz", "sigma_zz_mpa", "J_e"):
+        assert _close(mine[name], theirs[name])
 
 
 def test_growth_derivative_columns_and_rate_agree(bodies):

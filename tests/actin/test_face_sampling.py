@@ -1,5 +1,6 @@
-"""Face sampling matrices (``traction.FaceSampling``) and the column-batched sensitivity: the
-same numbers as NGSolve's evaluation per column, to round-off."""
+"""Face sampling matrices (``traction.FaceSampling``, built by actin/fe.py) and the
+column-batched sensitivity: the same numbers as NGSolve's evaluation per column, to
+round-off."""
 
 import dataclasses
 
@@ -8,6 +9,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
+from endoforce.actin.factor import storage
 from endoforce.actin.forward import GrowthModel, GrowthOptions, Stop, tanh_profile
 from endoforce.actin.traction import _face_row_gather
 from endoforce.params import Params
@@ -32,26 +34,43 @@ def _relative(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
 
 
+def _ngsolve_face_fields(model, du: np.ndarray, react: np.ndarray):
+    """(traction dofs, f_ref, u_r, du_r/dR) at the face samples by NGSolve's evaluation of
+    GridFunctions, the reference of the sampling matrices: ``du`` displacement dofs and
+    ``react`` their reaction at the face dofs."""
+    fe, disc = model.fe_body(), model.body.disc
+    coef = np.linalg.solve(disc.face_mass, react)
+    gf, traction = ngs.GridFunction(fe.V), ngs.GridFunction(fe.V)
+    gf.vec.FV().NumPy()[:] = du
+    traction.vec.FV().NumPy()[disc.face_dofs] = coef
+    R = disc.face_R_nm
+    vals = np.asarray(ngs.CF((gf[0], ngs.Grad(gf)[0, 0], traction[1]))(
+        fe.mesh(R, np.zeros_like(R))))
+    return coef, vals[:, 2], vals[:, 0], vals[:, 1]
+
+
 def _per_column_sensitivity(model, result, basis, frame):
     """The per-column reference: one tangent product and one NGSolve evaluation of the face
-    fields (``FaceRecovery.face_fields``) per basis function."""
+    fields per basis function."""
     body, recovery = model.body, model.recovery
     body.load(result.state.u, result.state.q)
     body.assemble_residual()
     body.factorise()
     phi = np.column_stack([body.eval_profile(b, "b") for b in basis])
     rhs = np.asarray(body.dresidual_matrix() @ phi)
-    du_dc = -body.solve_tangent_many(rhs)
-    vals = np.asarray(ngs.CF((body.u[0], ngs.Grad(body.u)[0, 0]))(recovery.pts))
-    lam_r, lam_t = recovery.stretches(vals[:, 0], vals[:, 1])
+    du_dc = -body.solve_tangent(rhs)
+    fe = model.fe_body()
+    fe.tangent.Assemble()
+    _, _, ur, dur = _ngsolve_face_fields(model, body.u_np, np.zeros(len(recovery.face_dofs)))
+    lam_r, lam_t = recovery.stretches(ur, dur)
     R, xi = recovery.R, result.r_nm
-    dgf, dR = ngs.GridFunction(body.V), body.u.vec.CreateVector()
+    vec = fe.u.vec.CreateVector()
     out, dx_face = np.zeros((len(xi), len(basis))), np.zeros((len(R), len(basis)))
     for j in range(len(basis)):
-        dgf.vec.FV().NumPy()[:] = du_dc[:, j]
-        dR.data = body.tangent.mat * dgf.vec
-        react = dR.FV().NumPy()[recovery.face_dofs] + rhs[recovery.face_dofs, j]
-        _, df_ref, dur, ddur = recovery.face_fields(dgf, react)
+        vec.FV().NumPy()[:] = du_dc[:, j]
+        dR = (fe.tangent.mat * vec).Evaluate().FV().NumPy()
+        react = dR[recovery.face_dofs] + rhs[recovery.face_dofs, j]
+        _, df_ref, dur, ddur = _ngsolve_face_fields(model, du_dc[:, j], react)
         dx_face[:, j] = 0.0 if body.options.linear else dur
         if frame == "reference":
             out[:, j] = np.interp(xi, R, df_ref) * (xi <= body.face_length_nm)
@@ -79,15 +98,24 @@ def test_sampling_matrices_reproduce_the_ngsolve_evaluation(grown):
     rng = np.random.default_rng(3)
     du = rng.standard_normal((body.ndof, 3))
     react = rng.standard_normal((len(recovery.face_dofs), 3))
-    coef, f_ref, ur, dur = recovery.face_fields_many(du, react)
-    gf = ngs.GridFunction(body.V)
+    coef, f_ref, ur, dur = recovery.face_fields(du, react)
     for j in range(3):
-        gf.vec.FV().NumPy()[:] = du[:, j]
-        c_j, f_j, ur_j, dur_j = recovery.face_fields(gf, react[:, j])
+        c_j, f_j, ur_j, dur_j = _ngsolve_face_fields(model, du[:, j], react[:, j])
         assert _relative(coef[:, j], c_j) < 1e-13
         assert _relative(f_ref[:, j], f_j) < 1e-13
         assert _relative(ur[:, j], ur_j) < 1e-13
         assert _relative(dur[:, j], dur_j) < 1e-13
+
+
+def test_vertex_sampling_reproduces_the_ngsolve_evaluation(grown):
+    """The snapshot's vertex displacement (Fig. 5) is NGSolve's u at the mesh vertices."""
+    model, result = grown
+    model.load_state(result)
+    fe, disc = model.fe_body(), model.body.disc
+    vals = np.asarray(fe.u(fe.mesh(disc.vertex_R_nm, disc.vertex_Z_nm)))
+    snap = model.body.snapshot()
+    assert _relative(snap.u_r_nm, vals[:, 0]) < 1e-13
+    assert _relative(snap.u_z_nm, vals[:, 1]) < 1e-13
 
 
 def test_reaction_rows_are_the_face_rows_of_the_tangent(grown):
@@ -95,13 +123,15 @@ def test_reaction_rows_are_the_face_rows_of_the_tangent(grown):
     body, recovery = model.body, model.recovery
     body.load(result.state.u, result.state.q)
     body.factorise()
+    fe = model.fe_body()
+    fe.tangent.Assemble()
     du = np.random.default_rng(4).standard_normal((body.ndof, 2))
-    vec, out = body.u.vec.CreateVector(), body.u.vec.CreateVector()
+    vec = fe.u.vec.CreateVector()
     for j in range(2):
         vec.FV().NumPy()[:] = du[:, j]
-        out.data = body.tangent.mat * vec
+        out = (fe.tangent.mat * vec).Evaluate().FV().NumPy()
         assert _relative((recovery.reaction_rows() @ du)[:, j],
-                         out.FV().NumPy()[recovery.face_dofs]) < 1e-13
+                         out[recovery.face_dofs]) < 1e-13
 
 
 def test_face_rows_of_a_matrix_in_lower_triangle_storage_are_mirrored_in_full():
@@ -113,7 +143,7 @@ def test_face_rows_of_a_matrix_in_lower_triangle_storage_are_mirrored_in_full():
     form += (ngs.grad(u) * ngs.grad(v) + (1 + ngs.x) * u * v) * ngs.dx
     form.Assemble()
     rows = np.array([0, 5, 17, V.ndof - 1])
-    gather, indices, indptr = _face_row_gather(form.mat, rows, V.ndof)
+    gather, indices, indptr = _face_row_gather(storage(form.mat), rows, V.ndof)
     _, cols, indptr_all = form.mat.CSR()
     stored_row = np.repeat(np.arange(V.ndof), np.diff(np.asarray(indptr_all).astype(int)))
     assert np.all(np.asarray(cols).astype(int) <= stored_row)  # really the lower triangle only

@@ -22,77 +22,74 @@ COARSE = GrowthOptions(order=2, h_face_nm=8.0, h_far_nm=30.0)
 
 @pytest.fixture(scope="module")
 def grown():
-    """The FE body of a coarse model at a grown (t = 1.5) state, with the state loaded."""
+    """The NGSolve body (actin/fe.py) of a coarse model at a grown (t = 1.5) state: its forms
+    are the CFs of material.py (the numpy forms equal them, tests/actin/test_assembly.py)."""
     model = GrowthModel(Params(), COARSE)
     result = model.solve(tanh_profile(), Stop(t=1.5))
-    body = model.body
-    body.load(result.state.u, result.state.q)
-    return body, result
+    model.load_state(result)
+    return model.fe_body(), result
 
 
-def _variation_form(model):
-    u = model.V.TrialFunction()
+def _variation_form(fe):
+    u = fe.V.TrialFunction()
     f = displacement_gradient(u, ngs.x) + ngs.CF((1.0, 0.0, 0.0, 1.0, 1.0))
-    G = 1 + model.q * ngs.exp(-ngs.y ** 2 / model.params.Z_p ** 2)
-    energy = fung_energy_density(f, G, model.material) * 2 * math.pi * ngs.x
-    a = ngs.BilinearForm(model.V, symmetric=True)
-    a += ngs.Variation(energy.Compile() * model.dx)
+    G = 1 + fe.q * ngs.exp(-ngs.y ** 2 / fe.params.Z_p ** 2)
+    energy = fung_energy_density(f, G, fe.material) * 2 * math.pi * ngs.x
+    a = ngs.BilinearForm(fe.V, symmetric=True)
+    a += ngs.Variation(energy.Compile() * fe.dx)
     return a
 
 
+def _tangent_product(fe, u, q, x):
+    """K(u, q) x with NGSolve's assembled matrix."""
+    fe.load(u, q)
+    fe.tangent.Assemble()
+    vec = fe.u.vec.CreateVector()
+    vec.FV().NumPy()[:] = x
+    return (fe.tangent.mat * vec).Evaluate().FV().NumPy().copy()
+
+
 def test_closed_form_residual_and_tangent_equal_variation(grown):
-    model, _ = grown
-    a = _variation_form(model)
-    r_var = model.u.vec.CreateVector()
-    a.Apply(model.u.vec, r_var)
-    r_own = model.assemble_residual()
+    fe, result = grown
+    u, q = result.state.u, result.state.q
+    a = _variation_form(fe)
+    fe.load(u, q)
+    r_var = fe.u.vec.CreateVector()
+    a.Apply(fe.u.vec, r_var)
+    r_own = fe.residual_vector(u, q)
     # a grown, non-equilibrium-free residual: compare all entries incl. reactions
     scale = np.max(np.abs(r_own))
     assert np.max(np.abs(r_var.FV().NumPy() - r_own)) < 1e-10 * scale
-    a.AssembleLinearization(model.u.vec)
-    model.tangent.Assemble()
-    x = model.u.vec.CreateVector()
-    x.FV().NumPy()[:] = np.random.default_rng(1).standard_normal(model.ndof)
-    y_var = (a.mat * x).Evaluate().FV().NumPy()
-    y_own = (model.tangent.mat * x).Evaluate().FV().NumPy()
+    fe.load(u, q)
+    a.AssembleLinearization(fe.u.vec)
+    x = np.random.default_rng(1).standard_normal(fe.ndof)
+    xv = fe.u.vec.CreateVector()
+    xv.FV().NumPy()[:] = x
+    y_var = (a.mat * xv).Evaluate().FV().NumPy()
+    y_own = _tangent_product(fe, u, q, x)
     assert np.max(np.abs(y_var - y_own)) < 1e-10 * np.max(np.abs(y_var))
 
 
 def test_tangent_matches_finite_differences_of_residual(grown):
     """K v = (r(u + e v) - r(u - e v)) / 2e, central differences, O(e^2) error."""
-    model, result = grown
-    rng = np.random.default_rng(2)
-    v = rng.standard_normal(model.ndof) * 1e-2
-    u0 = result.state.u.copy()
-    model.tangent.Assemble()
-    xv = model.u.vec.CreateVector()
-    xv.FV().NumPy()[:] = v
-    kv = (model.tangent.mat * xv).Evaluate().FV().NumPy()
+    fe, result = grown
+    u0, q = result.state.u, result.state.q
+    v = np.random.default_rng(2).standard_normal(fe.ndof) * 1e-2
+    kv = _tangent_product(fe, u0, q, v)
     eps = 1e-4
-    model.u.vec.FV().NumPy()[:] = u0 + eps * v
-    rp = model.assemble_residual().copy()
-    model.u.vec.FV().NumPy()[:] = u0 - eps * v
-    rm = model.assemble_residual().copy()
-    model.u.vec.FV().NumPy()[:] = u0
-    fd = (rp - rm) / (2 * eps)
+    fd = (fe.residual_vector(u0 + eps * v, q) - fe.residual_vector(u0 - eps * v, q)) / (2 * eps)
     assert np.max(np.abs(fd - kv)) < 1e-6 * np.max(np.abs(kv))
 
 
 def test_growth_derivative_matches_finite_differences(grown):
     """dr/dq (closed-form dP/dG) against central differences of the residual in q."""
-    model, result = grown
-    b = np.exp(-((model.R_ip - 50.0) / 15.0) ** 2)
-    model.dq.vec.FV().NumPy()[:] = b
-    model.dresidual.Assemble()
-    d = model.dresidual.vec.FV().NumPy().copy()
-    q0 = result.state.q
+    fe, result = grown
+    u, q0 = result.state.u, result.state.q
+    b = np.exp(-((fe.R_ip - 50.0) / 15.0) ** 2)
+    d = fe.dresidual_vector(u, q0, b)
     eps = 1e-5
-    model.q.vec.FV().NumPy()[:] = q0 + eps * b
-    rp = model.assemble_residual().copy()
-    model.q.vec.FV().NumPy()[:] = q0 - eps * b
-    rm = model.assemble_residual().copy()
-    model.q.vec.FV().NumPy()[:] = q0
-    assert np.max(np.abs((rp - rm) / (2 * eps) - d)) < 1e-6 * np.max(np.abs(d))
+    fd = (fe.residual_vector(u, q0 + eps * b) - fe.residual_vector(u, q0 - eps * b)) / (2 * eps)
+    assert np.max(np.abs(fd - d)) < 1e-6 * np.max(np.abs(d))
 
 
 def test_fung_cauchy_stress_is_zero_at_identity_and_pressure_under_dilation():

@@ -40,3 +40,23 @@ def test_hole_radius_and_width_of_a_tanh_profile():
     assert width == pytest.approx(exact, abs=1e-3)
     assert rel == pytest.approx(exact / (r0 - np.arctanh(0.6) / eta), rel=1e-4)
     assert np.isnan(level_crossing(r, 0.1 * g, 0.5))
+
+
+def test_the_package_re_exports_every_name_lazily():
+    """endoforce.inverse imports its modules on first use (PEP 562): every name of __all__
+    resolves, and importing the package for its metrics loads no solver."""
+    import subprocess
+    import sys
+
+    import endoforce.inverse as inverse
+
+    assert set(inverse._EXPORTS) == set(inverse.__all__)
+    for name in inverse.__all__:
+        assert getattr(inverse, name) is not None
+    with pytest.raises(AttributeError, match="no_such_name"):
+        inverse.no_such_name  # noqa: B018
+    script = ("import sys; from endoforce.inverse.metrics import fit_error; "
+              "print('endoforce.inverse.inversion' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         check=True).stdout.split()
+    assert out == ["False"]

@@ -1,4 +1,4 @@
-"""The condensed wall model on disk between processes (endoforce.wall.cache, docs/wall.md)."""
+"""The condensed wall model on disk between processes (endoforce.cache, docs/wall.md)."""
 
 import json
 import os
@@ -8,9 +8,10 @@ import sys
 import numpy as np
 import pytest
 
+from endoforce import cache
 from endoforce.params import Params
 from endoforce.shape import GaussianShape
-from endoforce.wall import cache, continuum
+from endoforce.wall import continuum
 
 #: A coarse contact face keeps these tests quick; the cache does not care about the mesh.
 OPTIONS = {"h_contact_nm": 2.0}

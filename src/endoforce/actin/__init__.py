@@ -2,6 +2,8 @@
 
 Modules: ``options`` (GrowthOptions, Stop, default_stop), ``result`` (the plain-data
 GrowthResult), ``forward`` (GrowthModel), ``body``, ``newton``, ``continuation``, ``traction``,
-``sensitivity``, ``material``, ``mesh``, ``profiles`` (tanh_profile, growth_profile.csv),
-``figures``, ``io``. Nothing is imported here, so the light modules load without NGSolve.
+``sensitivity``, ``material``, ``discretisation`` (the FE arrays and their cache), ``assembly``
+(numpy forms), ``fe`` and ``mesh`` (NGSolve), ``factor``, ``profiles`` (tanh_profile,
+growth_profile.csv), ``figures``, ``io``, ``vtk``. Nothing is imported here; only ``fe``,
+``mesh`` and ``vtk`` import NGSolve, so a growth run whose discretisation is cached loads none.
 """

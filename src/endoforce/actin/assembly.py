@@ -1,122 +1,164 @@
 """Vectorised assembly of the growth body's forms at its integration points (docs/growth.md
-"Numerics").
+"Numerics"), in numpy alone.
 
-Every form of the growth model is an integral over the integration points p of the
-``IntegrationRuleSpace`` (weights w_p, including 2 pi R) of the axisymmetric displacement
-gradient h = B u (``material.displacement_gradient``) against the material response there:
+Every form of the growth model is an integral over the integration points p (weights w_p,
+including 2 pi R) of the axisymmetric displacement gradient h = B u
+(``material.displacement_gradient``) against the material response there:
 
     E = sum_p w_p Psi_p,   r = sum_p w_p B_p^T P_p,   K = sum_p w_p B_p^T A_p B_p,
     dr/dq (column p) = w_p B_p^T dP/dq_p.
 
 NGSolve's symbolic forms spend most of their time on the five-component operator h itself (a
 plain grad-grad form assembles 4-5x faster than the same form on h, benchmarks/RESULTS.md), so
-here B_p is taken from NGSolve once, exactly (one mixed form per component of h, against the
-integration-point space), and the sums are numpy products over all points at once: the material
-law is evaluated by ``material.fung_arrays`` and the tangent is written straight into the value
-array of NGSolve's own matrix, so that everything downstream (factorisation, products with
-``tangent.mat``) is unchanged. ``GrowthOptions.assembly = "ngsolve"`` keeps NGSolve's forms
-(the tests compare the two to round-off).
+B_p is taken from NGSolve once, exactly (``fe.FEBody.discretisation``), and the sums are numpy
+products over all points at once: the material law is evaluated by ``material.fung_arrays``
+and the tangent is written as the value array of NGSolve's matrix pattern (the
+discretisation's storage), which the factorisation reads. ``GrowthOptions.assembly =
+"ngsolve"`` assembles the same quantities with ``fe.FEBody`` (the tests compare the two to
+round-off). No NGSolve is imported here: with a cached discretisation, a growth run needs none.
 """
 
 from __future__ import annotations
 
+import contextlib
 from typing import Any
 
-import ngsolve as ngs
 import numpy as np
 import scipy.sparse as sp
 
-from endoforce.actin.factor import storage
+from endoforce.actin.discretisation import Discretisation
+from endoforce.actin.material import (
+    IDENTITY,
+    FungMaterial,
+    fung_arrays,
+    linear_arrays,
+    strain_measures,
+)
+from endoforce.params import Params
 
 
 class PointAssembly:
-    """B at the integration points of a body and the sums above.
+    """The forms of the growth body from its :class:`Discretisation` (module docstring).
 
-    Parameters
-    ----------
-    V : the displacement space; irs : the integration-point space; dx : the measure with
-        irs's rules; h : callable giving the 5-component gradient of a V function (trial);
-    weight : the extra weight of every integral (2 pi R) as a CF; matrix : the NGSolve matrix
-        (full or lower-triangle storage) whose value array the tangent fills;
-    ip_element : the element number of every integration point (irs dof).
+    The methods take the state as arrays: u (ndof,) the displacement dofs, q (n_ip,) the
+    growth amount at the integration points; ``linear`` selects the small-strain law.
     """
 
-    def __init__(self, V: Any, irs: Any, dx: Any, h: Any, weight: Any, matrix: Any,
-                 ip_element: np.ndarray) -> None:
-        mesh = V.mesh
-        test = irs.TestFunction()
-        ones = ngs.LinearForm(irs)
-        ones += test * dx
-        ones.Assemble()
-        w = ones.vec.FV().NumPy().copy()  # int over the point's share: weight x |det J|
-        wt = ngs.LinearForm(irs)
-        wt += weight * test * dx
-        wt.Assemble()
-        self.weight = wt.vec.FV().NumPy().copy()
-        n_ip, ndof = irs.ndof, V.ndof
-        self.el_dofs = np.array([list(V.GetDofNrs(el)) for el in mesh.Elements(ngs.VOL)],
-                                dtype=np.int64)
-        self.order = np.argsort(ip_element, kind="stable")  # points grouped by element
-        n_el, n_loc = self.el_dofs.shape
-        if n_ip % n_el or np.any(np.bincount(ip_element, minlength=n_el) != n_ip // n_el):
-            raise ValueError("the integration rule differs between elements")
-        self.dofs = self.el_dofs[ip_element]  # (n_ip, n_loc)
-        rows = np.repeat(np.arange(n_ip), n_loc)
-        hv = h(V.TrialFunction())
-        B = np.empty((n_ip, 5, n_loc))
-        for k in range(5):
-            form = ngs.BilinearForm(trialspace=V, testspace=irs)
-            form += hv[k] * test * dx
-            form.Assemble()
-            vals, cols, ptr = form.mat.CSR()
-            mk = sp.csr_matrix((np.asarray(vals), np.asarray(cols), np.asarray(ptr)),
-                               shape=(n_ip, ndof))
-            B[:, k, :] = np.asarray(mk[rows, self.dofs.ravel()]).reshape(n_ip, n_loc)
-        self.B = B / w[:, None, None]
-        if np.array_equal(self.order, np.arange(n_ip)):
-            self.order = slice(None)  # NGSolve numbers the points element by element
-        self._Bt_el = self.B[self.order].reshape(n_el, -1, n_loc)  # (n_el, n_q * 5, n_loc)
-        self._storage = _storage_map(matrix, self.el_dofs)
-        self._n_vals = len(np.asarray(matrix.AsVector().FV().NumPy()))
-        self._matrix = matrix
-        self._dq_indptr = np.arange(0, n_ip * n_loc + 1, n_loc)
+    def __init__(self, disc: Discretisation, params: Params, linear: bool) -> None:
+        self.disc = disc
+        self.material = FungMaterial(params.K_A_eff, params.mu_A, params.alpha)
+        self.linear = linear
+        self.depth = np.exp(-disc.Z_ip ** 2 / params.Z_p ** 2)
+        self.B, self.weight, self.dofs = disc.B, disc.weight, disc.dofs
+        n_el, n_loc = disc.el_dofs.shape
+        order = np.argsort(disc.ip_element, kind="stable")  # points grouped by element
+        # NGSolve numbers the points element by element: then no reordering at all
+        self._order = slice(None) if np.array_equal(order, np.arange(len(order))) else order
+        self._Bt_el = self.B[self._order].reshape(n_el, -1, n_loc)  # (n_el, n_q * 5, n_loc)
+        self._storage = _storage_map(disc.storage, disc.el_dofs, disc.ndof)
+        self._n_vals = len(disc.storage_rows)
+        self._dq_indptr = np.arange(0, self.dofs.size + 1, n_loc)
 
+    @staticmethod
+    def threads() -> Any:
+        """No threads to manage (numpy's BLAS is limited by the callers)."""
+        return contextlib.nullcontext()
+
+    # ------------------------------------------------------------------ the sums
     def gradient(self, u: np.ndarray) -> np.ndarray:
         """h (n_ip, 5) of the displacement dofs u."""
         return np.einsum("pka,pa->pk", self.B, u[self.dofs])
 
-    def integrate(self, density: np.ndarray) -> float:
-        """sum_p w_p density_p."""
-        return float(self.weight @ density)
-
-    def vector(self, stress: np.ndarray, out: np.ndarray) -> None:
-        """out[:] = sum_p w_p B_p^T stress_p (stress (n_ip, 5))."""
+    def _vector(self, stress: np.ndarray) -> np.ndarray:
+        """sum_p w_p B_p^T stress_p (stress (n_ip, 5)), (ndof,)."""
         local = np.einsum("pka,pk->pa", self.B, stress * self.weight[:, None])
-        out[:] = np.bincount(self.dofs.ravel(), weights=local.ravel(), minlength=len(out))
+        return np.bincount(self.dofs.ravel(), weights=local.ravel(), minlength=self.disc.ndof)
 
-    def matrix(self, tangent: np.ndarray) -> None:
-        """Fill the NGSolve matrix with sum_p w_p B_p^T A_p B_p (tangent A (n_ip, 5, 5))."""
-        AB = np.matmul(tangent * self.weight[:, None, None], self.B)  # (n_ip, 5, n_loc)
-        n_el, n_loc = self.el_dofs.shape
+    # ------------------------------------------------------------------ the material
+    def _response(self, u: np.ndarray, q: np.ndarray, derivatives: int, *,
+                  tangent: bool = True, growth: bool = True) -> tuple[np.ndarray | None, ...]:
+        """(Psi, P, A, dP/dq) at the integration points, up to the given derivative order
+        (0: Psi only, 1: Psi and P, 2: all; ``tangent`` / ``growth`` False leave A / dP/dq
+        out, None, in the Fung law)."""
+        h, growth_ip = self.gradient(u), q * self.depth
+        if self.linear:
+            psi, P, A, dP_dg = linear_arrays(h, growth_ip, self.material)
+            return psi, P, A, dP_dg * self.depth[:, None]
+        f = h + np.asarray(IDENTITY)
+        # a trial state with J_e <= 0 gives NaN or inf here, which Newton's line search reads as
+        # a failed trial (as NGSolve's forms do, silently): no warning for the user
+        with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+            out = fung_arrays(f, 1.0 + growth_ip, self.material, derivatives=derivatives,
+                              tangent=tangent, growth=growth)
+        if derivatives < 2 or out[3] is None:
+            return out
+        psi, P, A, dP_dG = out
+        return psi, P, A, dP_dG * self.depth[:, None]
+
+    def energy(self, u: np.ndarray, q: np.ndarray) -> float:
+        """Total stored energy (2 pi R weighted)."""
+        return float(self.weight @ self._response(u, q, 0)[0])
+
+    def residual_vector(self, u: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """The residual (ndof,)."""
+        return self._vector(self._response(u, q, 1)[1])
+
+    def tangent_values(self, u: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """sum_p w_p B_p^T A_p B_p as the value array on the storage pattern."""
+        A = self._response(u, q, 2, growth=False)[2]
+        AB = np.matmul(A * self.weight[:, None, None], self.B)  # (n_ip, 5, n_loc)
+        n_el, n_loc = self.disc.el_dofs.shape
         K = np.matmul(self._Bt_el.transpose(0, 2, 1),
-                      AB[self.order].reshape(n_el, -1, n_loc))  # (n_el, n_loc, n_loc)
+                      AB[self._order].reshape(n_el, -1, n_loc))  # (n_el, n_loc, n_loc)
         pos, keep = self._storage
-        vals = np.bincount(pos, weights=K.reshape(-1)[keep], minlength=self._n_vals)
-        self._matrix.AsVector().FV().NumPy()[:] = vals
+        return np.bincount(pos, weights=K.reshape(-1)[keep], minlength=self._n_vals)
 
-    def columns(self, dstress: np.ndarray) -> sp.csc_matrix:
-        """The sparse (ndof x n_ip) matrix whose column p is w_p B_p^T dstress_p."""
+    def dresidual_vector(self, u: np.ndarray, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """d residual / d q applied to the growth direction ``dq`` (at the points)."""
+        return self._vector(self._response(u, q, 2, tangent=False)[3] * dq[:, None])
+
+    def dresidual_matrix(self, u: np.ndarray, q: np.ndarray) -> sp.csc_matrix:
+        """The sparse (ndof x n_ip) matrix whose column p is w_p B_p^T dP/dq_p."""
+        dstress = self._response(u, q, 2, tangent=False)[3]
         local = np.einsum("pka,pk->pa", self.B, dstress * self.weight[:, None])
-        ndof = self._matrix.height
         return sp.csc_matrix((local.ravel(), self.dofs.ravel(), self._dq_indptr),
-                             shape=(ndof, len(self.weight)))
+                             shape=(self.disc.ndof, len(self.weight)))
+
+    def _elastic(self, u: np.ndarray, q: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
+        """(h, F_e or None in the linear mode, both components first; the growth)."""
+        h, growth = self.gradient(u), q * self.depth
+        if self.linear:
+            return h.T, None, growth
+        Fe = (h + np.asarray(IDENTITY)).T
+        Fe[1] /= 1.0 + growth
+        Fe[3] /= 1.0 + growth
+        return h.T, Fe, growth
+
+    def strain(self, u: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(J_e, max principal elastic strain) at every integration point."""
+        return strain_measures(*self._elastic(u, q), np.sqrt,
+                               lambda x, above, below: np.where(x > 0, above, below))
+
+    def fields(self, u: np.ndarray, q: np.ndarray) -> dict[str, np.ndarray]:
+        """G_zz, the Cauchy sigma_zz (MPa) and J_e at every integration point."""
+        P = self._response(u, q, 1)[1]
+        if self.linear:  # small strain: P is the Cauchy stress (s_rr, s_rz, s_rz, s_zz, s_tt)
+            szz = P[:, 3]
+        else:
+            f = self.gradient(u) + np.asarray(IDENTITY)
+            J = (f[:, 0] * f[:, 3] - f[:, 1] * f[:, 2]) * f[:, 4]
+            szz = (P[:, 2] * f[:, 2] + P[:, 3] * f[:, 3]) / J
+        return {"G_zz": 1.0 + q * self.depth, "sigma_zz_mpa": szz,
+                "J_e": self.strain(u, q)[0]}
 
 
-def _storage_map(matrix: Any, el_dofs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(position in the matrix's value array, mask) of each element-matrix entry (flattened
-    (n_el, n_loc, n_loc)) that the matrix stores (lower triangle only, if it is stored so)."""
-    rows, cols, lower = storage(matrix)  # not mirrored: each stored value is summed once
-    n = matrix.height
+def _storage_map(pattern: tuple[np.ndarray, np.ndarray, bool], el_dofs: np.ndarray, n: int
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """(position in the value array, mask) of each element-matrix entry (flattened
+    (n_el, n_loc, n_loc)) that the storage ``pattern`` holds (lower triangle only, if it is
+    stored so); n the matrix size."""
+    rows, cols, lower = pattern  # not mirrored: each stored value is summed once
     keys = rows * n + cols
     order = np.argsort(keys, kind="stable")  # CSR keys are sorted already: the identity
     r = np.repeat(el_dofs, el_dofs.shape[1], axis=1).ravel()  # row dof of entry (e, a, b)

@@ -11,15 +11,18 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from endoforce.actin.body import GrowthBody
 from endoforce.actin.newton import newton
 from endoforce.actin.options import Stop
 from endoforce.actin.result import GrowthConvergenceError, GrowthResult, GrowthState
-from endoforce.actin.traction import FaceRecovery
 from endoforce.results import Status
+
+if TYPE_CHECKING:
+    from endoforce.actin.body import GrowthBody
+    from endoforce.actin.traction import FaceRecovery
 
 
 @dataclass(frozen=True)

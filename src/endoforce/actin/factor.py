@@ -1,9 +1,10 @@
 """Sparse direct factorisation of the growth tangent on its free dofs (docs/growth.md "Numerics").
 
-The tangent is stored by NGSolve on a fixed sparsity pattern (in full for the growth body's
-symmetric form; lower-triangle storage is handled too), filled by NGSolve's forms or by
-``actin.assembly``. :class:`TangentFactor` maps that
-storage once onto the full free-dof block, in a fill-reducing order found once from the pattern
+The tangent is a value array on the fixed sparsity pattern of NGSolve's matrix of the form
+(in full for the growth body's symmetric form; lower-triangle storage is handled too; the
+pattern, :func:`storage`, is part of the body's ``Discretisation``), filled by NGSolve's forms
+or by ``actin.assembly``. :class:`TangentFactor` maps that storage once onto the full
+free-dof block, in a fill-reducing order found once from the pattern
 (reverse Cuthill-McKee, then SuperLU's minimum degree on A^T + A), and each factorisation is
 then a gather of the values and a SuperLU factorisation in that fixed order with no pivoting
 (symmetric mode: the matrix is the symmetric stiffness). Measured on the default P3 mesh (2391
@@ -22,19 +23,24 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spl
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
+#: The storage pattern of a sparse matrix's value array: (row, col) of each stored value and
+#: whether only the lower triangle is stored (:func:`storage`).
+Storage = tuple[np.ndarray, np.ndarray, bool]
+
 
 class TangentFactor:
-    """Factorisations of an NGSolve symmetric sparse matrix restricted to the free dofs.
+    """Factorisations of a symmetric sparse matrix, given as values on a fixed storage
+    pattern, restricted to the free dofs.
 
     Parameters
     ----------
-    mat : the assembled NGSolve matrix of a symmetric form (full or lower-triangle storage);
-        its pattern is fixed.
+    pattern : the (row, col, lower) storage pattern of the values (:func:`storage` of the
+        NGSolve matrix of a symmetric form: full or lower-triangle storage).
     free : bool mask of the free dofs.
     """
 
-    def __init__(self, mat: Any, free: np.ndarray) -> None:
-        r, c, k = stored_entries(mat)
+    def __init__(self, pattern: Storage, free: np.ndarray) -> None:
+        r, c, k = stored_entries(pattern)
         n = len(free)
         self.free_idx = np.nonzero(free)[0]
         local = np.full(n, -1)
@@ -50,14 +56,12 @@ class TangentFactor:
         self._gather, self._indices, self._indptr = value_gather(
             inv_perm[r], inv_perm[c], k, (m, m), "csc")
         self._shape = (m, m)
-        self._mat = mat
         self._lu: Any = None
 
-    def factorise(self, mat: Any = None) -> bool:
-        """Factorise the current values of ``mat`` (default: the matrix given at construction;
-        the same sparsity pattern); False if it is singular or not finite."""
-        mat = self._mat if mat is None else mat
-        vals = np.asarray(mat.AsVector().FV().NumPy())[self._gather]
+    def factorise(self, values: np.ndarray) -> bool:
+        """Factorise the matrix with these values on the pattern; False if it is singular or
+        not finite."""
+        vals = np.asarray(values)[self._gather]
         self._lu = None
         if not np.all(np.isfinite(vals)):
             return False
@@ -78,7 +82,7 @@ class TangentFactor:
         return out
 
 
-def storage(mat: Any) -> tuple[np.ndarray, np.ndarray, bool]:
+def storage(mat: Any) -> Storage:
     """(row, col) of each value of ``mat.AsVector()`` (an NGSolve sparse matrix), in storage
     order, and whether only the lower triangle is stored (a symmetric matrix may be either)."""
     _, cols, indptr = mat.CSR()
@@ -87,11 +91,11 @@ def storage(mat: Any) -> tuple[np.ndarray, np.ndarray, bool]:
     return r, c, bool(np.all(c <= r))
 
 
-def stored_entries(mat: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(row, col, k) of every entry of the full matrix ``mat`` (an NGSolve sparse matrix), k its
-    index in ``mat.AsVector()``: the stored pattern (:func:`storage`), with the off-diagonal
-    entries mirrored where only the lower triangle is stored."""
-    r, c, lower = storage(mat)
+def stored_entries(pattern: Storage) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(row, col, k) of every entry of the full matrix whose value array has the storage
+    ``pattern`` (:func:`storage`), k the entry's index in the value array: the stored entries,
+    with the off-diagonal ones mirrored where only the lower triangle is stored."""
+    r, c, lower = pattern
     k = np.arange(len(r))
     if lower:
         off = c != r

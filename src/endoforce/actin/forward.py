@@ -9,8 +9,10 @@ the membrane face (the membrane does not move; the network slides along it).
 API (the inversion, ``endoforce.inverse``, calls it; docs/growth.md "API")
 -------------------------------------------------------------------------
 ``GrowthModel(params, options=GrowthOptions())``
-    Builds mesh, spaces, compiled forms and the face-traction recovery ONCE; reuse it for many
-    solves with the same params/options.
+    Takes the discretisation (mesh, spaces and their arrays: from this process's memory, the
+    disk cache, or built by NGSolve once, ``discretisation.cached_discretisation``) and sets
+    up the assembly and the face-traction recovery ONCE; reuse it for many solves with the
+    same params/options.
 ``GrowthModel.solve(g, stop, r_nm=None, network=True) -> GrowthResult``
     Grows q = t g(R) from t = 0 with adaptive steps in t until ``stop`` (a :class:`Stop`: a
     target t, peak pulling traction max(-f_sim) in MPa, or peak elastic strain) is met.
@@ -27,18 +29,23 @@ Results are plain data (``endoforce.actin.result``): they hold the warm-start ar
 ``network=True``, the deformed network for the Fig. 5 figure; never the model. Callables g, q,
 basis_j take the reference radius R in nm (numpy array) and return arrays. The pieces:
 ``body`` (FE discretisation), ``newton``, ``continuation`` (load stepping, target refinement),
-``traction`` (weak-form reaction -> f_sim), ``sensitivity``.
+``traction`` (weak-form reaction -> f_sim), ``sensitivity``; ``discretisation`` (the FE
+arrays), ``assembly`` (numpy forms) and ``fe`` (NGSolve: builds the arrays, the reference
+forms and the fields of the ParaView export, :meth:`GrowthModel.fe_body`).
 """
 
 from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from endoforce.actin.assembly import PointAssembly
 from endoforce.actin.body import GrowthBody
 from endoforce.actin.continuation import GrowthPath, march
+from endoforce.actin.discretisation import Discretisation, cached_discretisation
 from endoforce.actin.options import GrowthOptions, Stop, default_stop
 from endoforce.actin.profiles import tanh_profile
 from endoforce.actin.result import GrowthConvergenceError, GrowthResult
@@ -46,7 +53,20 @@ from endoforce.actin.sensitivity import traction_sensitivity
 from endoforce.actin.traction import FaceRecovery
 from endoforce.params import Params
 
+if TYPE_CHECKING:
+    from endoforce.actin.fe import FEBody
+
 Profile = Callable[[np.ndarray], np.ndarray]
+
+
+def discretisation_for(params: Params, options: GrowthOptions) -> tuple[Discretisation, str]:
+    """(the FE arrays of this model, where they came from: "memory", "disk" or "built"):
+    ``discretisation.cached_discretisation``, built by NGSolve (``fe.FEBody``) on a miss."""
+    def build() -> Discretisation:
+        from endoforce.actin.fe import FEBody
+
+        return FEBody(params, options).discretisation()
+    return cached_discretisation(params, options, build)
 
 
 class GrowthModel:
@@ -55,7 +75,13 @@ class GrowthModel:
     def __init__(self, params: Params, options: GrowthOptions = GrowthOptions()) -> None:
         self.params = params
         self.options = options
-        self.body = GrowthBody(params, options)
+        disc, self.discretisation_source = discretisation_for(params, options)
+        self._fe: FEBody | None = None
+        if options.assembly == "ngsolve":
+            assembler = self._fe = self._new_fe_body(disc)
+        else:
+            assembler = PointAssembly(disc, params, options.linear)
+        self.body = GrowthBody(params, options, disc, assembler)
         self.recovery = FaceRecovery(self.body)
         #: first tau step of a warm-started :meth:`solve_fixed` (None: the options' dt_initial)
         self.warm_first_step: float | None = 1.0
@@ -131,6 +157,24 @@ class GrowthModel:
         params, options and mesh), e.g. to evaluate its fields (``endoforce.actin.vtk``)."""
         self._check_own(result)
         self.body.load(result.state.u, result.state.q)
+
+    def fe_body(self) -> FEBody:
+        """The NGSolve body of this model's discretisation (built on the first call unless
+        the model assembles with it), at the model's current state: its mesh, spaces and
+        CFs, e.g. for the ParaView export."""
+        if self._fe is None:
+            self._fe = self._new_fe_body(self.body.disc)
+        self._fe.load(self.body.u_np, self.body.q_np)
+        return self._fe
+
+    def _new_fe_body(self, disc: Discretisation) -> FEBody:
+        from endoforce.actin.fe import FEBody
+
+        fe = FEBody(self.params, self.options)
+        if not fe.matches(disc):  # a cached discretisation of another mesh: never expected
+            raise RuntimeError("the NGSolve mesh differs from the cached discretisation; "
+                               "clear the cache (endoforce info shows its folder)")
+        return fe
 
     # ------------------------------------------------------------------ internals
     def _finish(self, result: GrowthResult, network: bool) -> GrowthResult:

@@ -1,4 +1,5 @@
-"""Fung hyperelastic actin network with multiplicative growth (docs/model.md §7), as NGSolve CFs.
+"""Fung hyperelastic actin network with multiplicative growth (docs/model.md §7): NGSolve CFs
+and the same closed forms on numpy arrays.
 
 The axisymmetric deformation gradient in (r, theta, z) is
 
@@ -19,15 +20,20 @@ integration point (``CacheCF``), assemble faster and give dP/dG, which ``Variati
 The linear-elastic mode (the paper's "linear strains" runs) uses the small-strain energy
 W_lin = (K_A/2) tr(eps_e)^2 + mu_A |dev eps_e|^2 with eps_e = eps(u) - diag(0, 0, G_zz - 1), the
 linearisation of the Fung law about the undeformed state (same K_A and mu_A).
+
+The CF functions import NGSolve when called: the numpy forms (``fung_arrays``,
+``linear_arrays``, ``strain_measures``) serve a body that solves without NGSolve (``body.py``).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import ngsolve as ngs
 import numpy as np
-from scipy.optimize import brentq
+
+if TYPE_CHECKING:
+    import ngsolve as ngs
 
 #: Index of each component in the 5-vector f = (F_rr, F_rz, F_zr, F_zz, F_tt).
 RR, RZ, ZR, ZZ, TT = range(5)
@@ -51,12 +57,16 @@ def displacement_gradient(w: ngs.CoefficientFunction, r: ngs.CoefficientFunction
     F = I + h in the 5-vector storage. u_r/R is only evaluated at interior integration points
     (never on the axis R = 0, where it is 0/0).
     """
+    import ngsolve as ngs
+
     g = ngs.Grad(w)
     return ngs.CF((g[0, 0], g[0, 1], g[1, 0], g[1, 1], w[0] / r))
 
 
 def _jacobian_parts(fe: ngs.CoefficientFunction):
     """J = (F_rr F_zz - F_rz F_zr) F_tt, its gradient dJ and Hessian d2J in fe (5-vectors)."""
+    import ngsolve as ngs
+
     a, b, c, d, t = (fe[i] for i in range(5))
     j2 = a * d - b * c
     J = j2 * t
@@ -73,6 +83,8 @@ def _jacobian_parts(fe: ngs.CoefficientFunction):
 def fung_energy_density(f: ngs.CoefficientFunction, G: ngs.CoefficientFunction,
                         mat: FungMaterial) -> ngs.CoefficientFunction:
     """Psi = G W(F_e) per reference volume (docs/model.md §7), MPa."""
+    import ngsolve as ngs
+
     fe = ngs.CF((f[RR], f[RZ] / G, f[ZR], f[ZZ] / G, f[TT]))
     J, _, _ = _jacobian_parts(fe)
     I1 = ngs.InnerProduct(fe, fe)
@@ -90,6 +102,8 @@ def fung_stress_and_tangent(f: ngs.CoefficientFunction, G: ngs.CoefficientFuncti
     P = G D psi',  A = G D psi'' D,  dP/dG = D psi' + G D' psi' + G D psi'' D' f,
     D' = dD/dG = diag(0, -1/G^2, 0, -1/G^2, 0).
     """
+    import ngsolve as ngs
+
     K, mu, al = mat.K_mpa, mat.mu_mpa, mat.alpha
     iG = 1 / G
     Dv = ngs.CF((1.0, iG, 1.0, iG, 1.0))
@@ -220,6 +234,8 @@ def linear_stress_and_tangent(h: ngs.CoefficientFunction, growth: ngs.Coefficien
 
     ``growth`` is G_zz - 1, the growth eigenstrain in z.
     """
+    import ngsolve as ngs
+
     C = _linear_moduli(mat)
     Ccf = ngs.CF(tuple(C.ravel()), dims=(5, 5))
     col = ngs.CF(tuple(C[:, ZZ]))
@@ -266,12 +282,35 @@ def confined_block_stress(G_zz: float, mat: FungMaterial) -> tuple[float, float]
     def srr(lam: float) -> float:
         return float(fung_cauchy_stress_diag(lam, lam, 1.0 / G_zz, mat)[0])
 
+    from scipy.optimize import brentq
+
     lam = brentq(srr, 0.2, 5.0, xtol=1e-14)
     return lam, float(fung_cauchy_stress_diag(lam, lam, 1.0 / G_zz, mat)[2])
+
+
+def strain_measures(h, Fe, growth, sqrt, select):
+    """(J_e, max principal elastic strain) at a point, from h (linear mode: small strain of
+    u minus the growth eigenstrain) or from F_e (Green-Lagrange strain of F_e). Generic in its
+    algebra: NGSolve CFs or numpy arrays of the integration points (components first), with
+    ``sqrt`` and ``select(x, above, below)`` (``above`` where x > 0) of that algebra."""
+    if Fe is None:
+        err, erz, ezz, ett = h[0], (h[1] + h[2]) / 2, h[3] - growth, h[4]
+        Je = 1 + err + ezz + ett
+    else:
+        a, b, c, d, t = (Fe[i] for i in range(5))
+        Je = (a * d - b * c) * t
+        err = (a * a + c * c - 1) / 2
+        ezz = (b * b + d * d - 1) / 2
+        erz = (a * b + c * d) / 2
+        ett = (t * t - 1) / 2
+    mean = (err + ezz) / 2
+    rad = sqrt(((err - ezz) / 2) ** 2 + erz * erz)
+    return Je, select(sqrt(ett * ett) - sqrt(mean * mean) - rad, sqrt(ett * ett),
+                      sqrt(mean * mean) + rad)
 
 
 __all__ = [
     "IDENTITY", "FungMaterial", "confined_block_stress", "displacement_gradient",
     "fung_arrays", "fung_cauchy_stress_diag", "fung_energy_density", "fung_stress_and_tangent",
-    "linear_arrays", "linear_stress_and_tangent",
+    "linear_arrays", "linear_stress_and_tangent", "strain_measures",
 ]

@@ -8,11 +8,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from endoforce.actin.body import GrowthBody
 from endoforce.actin.options import GrowthOptions
+
+if TYPE_CHECKING:
+    from endoforce.actin.body import GrowthBody
 
 
 @dataclass(frozen=True)
@@ -34,9 +37,7 @@ def newton(body: GrowthBody, options: GrowthOptions) -> NewtonResult:
     or when the update max |du| falls below newton_utol_nm.
     """
     o = options
-    uvec = body.u.vec
-    du = uvec.CreateVector()
-    u_old = uvec.CreateVector()
+    u = body.u_np  # the body's state, updated in place
     free = body.free
     norms: list[float] = []
 
@@ -58,12 +59,12 @@ def newton(body: GrowthBody, options: GrowthOptions) -> NewtonResult:
             return NewtonResult(True, it, tuple(norms))
         if it == o.max_newton or not body.factorise():
             return failed(it)
-        body.solve_tangent(body.residual.vec, du)
-        step = float(np.max(np.abs(du.FV().NumPy())))
-        u_old.data = uvec
+        du = body.solve_tangent(r)
+        step = float(np.max(np.abs(du)))
+        u_old = u.copy()
         alpha = 1.0
         for _ in range(o.line_search_halvings + 1):
-            uvec.data = u_old - alpha * du
+            np.subtract(u_old, alpha * du, out=u)
             trial = body.energy()
             if math.isfinite(trial) and (trial <= energy + 1e-12 * abs(energy)
                                          or alpha * step < 1e3 * o.newton_utol_nm):

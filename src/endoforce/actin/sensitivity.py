@@ -14,12 +14,15 @@ matrix products (``traction.FaceSampling``), with no NGSolve evaluation per colu
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from endoforce.actin.body import GrowthBody
 from endoforce.actin.result import GrowthConvergenceError, GrowthResult
-from endoforce.actin.traction import FaceRecovery
+
+if TYPE_CHECKING:
+    from endoforce.actin.body import GrowthBody
+    from endoforce.actin.traction import FaceRecovery
 
 Profile = Callable[[np.ndarray], np.ndarray]
 
@@ -104,11 +107,11 @@ def traction_sensitivity(body: GrowthBody, recovery: FaceRecovery, result: Growt
         # every right-hand side at once: dr/dq (one mixed-form assembly) times the basis
         phi = np.column_stack([body.eval_profile(b, f"basis[{j}]") for j, b in enumerate(basis)])
         rhs = np.asarray(body.dresidual_matrix() @ phi)
-        du_dc = -body.solve_tangent_many(rhs)  # one factorisation, a block back-solve
+        du_dc = -body.solve_tangent(rhs)  # one factorisation, a block back-solve
         # the reaction derivative K du/dc + dr/dc at the face dofs, then every column's face
         # fields: sparse products with the face sampling matrices (traction.FaceSampling)
         react = recovery.reaction_rows() @ du_dc + rhs[recovery.face_dofs]
-        _, df_ref, dur_c, ddur_c = recovery.face_fields_many(du_dc, react)
+        _, df_ref, dur_c, ddur_c = recovery.face_fields(du_dc, react)
         if frame == "spatial":
             stretches = recovery.stretches(*recovery.displacement_samples(body.u_np))
             out = _spatial_derivative(body, recovery, result, df_ref, dur_c, ddur_c, stretches)

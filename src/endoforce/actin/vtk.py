@@ -53,7 +53,7 @@ def write_actin_vtk(result: GrowthResult, params: Params, options: GrowthOptions
         raise ValueError("this GrowthResult has no state to write (a model without one)")
     model = GrowthModel(params, options)
     model.load_state(result)
-    body = model.body
+    body = model.fe_body()
     k = min(options.order, options.quadrature or options.order)
     Q = ngs.L2(body.mesh, order=k)
     trial, test = Q.TnT()

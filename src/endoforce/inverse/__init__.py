@@ -3,30 +3,40 @@ iterative correction and a Levenberg-Marquardt solver with FE sensitivities.
 
 Main entry points: :func:`invert` (returns an :class:`InversionResult`; methods in
 :data:`METHODS`), :func:`write_inversion_outputs`, :func:`lgt_height`, :func:`growth_from_force`
-and :func:`fit_error`. This package file only re-exports.
+and :func:`fit_error`. This package file only re-exports, lazily: a name is imported from its
+module on first use, so ``from endoforce.inverse.metrics import fit_error`` (``endoforce
+growth``'s E_A) does not load the solvers, scipy's B-splines and the figures' modules.
 """
 
-from endoforce.actin.options import LINEAR_PEAK_STRAIN, Stop, default_stop
-from endoforce.actin.profiles import tanh_profile
-from endoforce.inverse.forward import ForwardFailure, ForwardModel, GrowthBasis
-from endoforce.inverse.gauss_newton import GaussNewtonOptions
-from endoforce.inverse.inversion import (
-    METHODS,
-    InversionOptions,
-    InversionResult,
-    default_forward_model,
-    invert,
-)
-from endoforce.inverse.io import write_inversion_outputs
-from endoforce.inverse.lgt import (
-    NetForceWarning,
-    growth_from_force,
-    lgt_constant,
-    lgt_height,
-    lgt_profile,
-    normalise,
-)
-from endoforce.inverse.metrics import fit_error, hole_radius, width_20_80
+import importlib
+from typing import Any
+
+#: Where each name of :data:`__all__` lives (imported on first use: PEP 562).
+_EXPORTS = {
+    "ForwardFailure": "endoforce.inverse.forward",
+    "ForwardModel": "endoforce.inverse.forward",
+    "GaussNewtonOptions": "endoforce.inverse.gauss_newton",
+    "GrowthBasis": "endoforce.inverse.forward",
+    "InversionOptions": "endoforce.inverse.inversion",
+    "InversionResult": "endoforce.inverse.inversion",
+    "LINEAR_PEAK_STRAIN": "endoforce.actin.options",
+    "METHODS": "endoforce.inverse.inversion",
+    "NetForceWarning": "endoforce.inverse.lgt",
+    "Stop": "endoforce.actin.options",
+    "default_forward_model": "endoforce.inverse.inversion",
+    "default_stop": "endoforce.actin.options",
+    "fit_error": "endoforce.inverse.metrics",
+    "growth_from_force": "endoforce.inverse.lgt",
+    "hole_radius": "endoforce.inverse.metrics",
+    "invert": "endoforce.inverse.inversion",
+    "lgt_constant": "endoforce.inverse.lgt",
+    "lgt_height": "endoforce.inverse.lgt",
+    "lgt_profile": "endoforce.inverse.lgt",
+    "normalise": "endoforce.inverse.lgt",
+    "tanh_profile": "endoforce.actin.profiles",
+    "width_20_80": "endoforce.inverse.metrics",
+    "write_inversion_outputs": "endoforce.inverse.io",
+}
 
 __all__ = [
     "LINEAR_PEAK_STRAIN", "METHODS", "ForwardFailure", "ForwardModel", "GaussNewtonOptions",
@@ -35,3 +45,16 @@ __all__ = [
     "invert", "lgt_constant", "lgt_height", "lgt_profile", "normalise", "tanh_profile",
     "width_20_80", "write_inversion_outputs",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)

@@ -23,8 +23,9 @@ import numpy as np
 from scipy.optimize import brentq
 from threadpoolctl import threadpool_limits
 
+from endoforce import cache
 from endoforce.params import Params
-from endoforce.wall import cache, fe
+from endoforce.wall import fe
 from endoforce.wall.base import WallResult, turgor_balance_residual
 from endoforce.wall.contact import ContactSolution, facet_pressure, pressure_on_grid, solve_contact
 
@@ -73,7 +74,7 @@ class ContinuumWallModel:
         return self.load_map @ np.asarray(w(self.bottom.r_nm), dtype=float)
 
     def to_arrays(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-        """(arrays, JSON header) of the model, as :mod:`endoforce.wall.cache` stores them."""
+        """(arrays, JSON header) of the model, as :mod:`endoforce.cache` stores them."""
         arrays = {f"{side}_{f}": getattr(getattr(self, side), f)
                   for side in ("face", "bottom") for f in _FACE_FIELDS}
         arrays.update(compliance_nm_per_pn=self.compliance_nm_per_pn, load_map=self.load_map)
@@ -171,7 +172,7 @@ def model_key(params: Params, *, h_contact_nm: float = H_CONTACT_DEFAULT_NM, ord
 #: Condensed models of this process by key (the most recent :data:`_KEPT`).
 _MODELS: dict[tuple[Any, ...], ContinuumWallModel] = {}
 _KEPT = 16
-#: Name of the model's entries in :mod:`endoforce.wall.cache`.
+#: Name of the model's entries in :mod:`endoforce.cache`.
 CACHE_NAME = "wall-model"
 
 
@@ -181,25 +182,17 @@ def _stamp() -> str:
 
 
 def stored_model(key: tuple[Any, ...]) -> ContinuumWallModel | None:
-    """The model of ``key`` from :mod:`endoforce.wall.cache`, or None."""
+    """The model of ``key`` from :mod:`endoforce.cache`, or None."""
     got = cache.load(CACHE_NAME, key, _stamp())
     return None if got is None else ContinuumWallModel.from_arrays(*got)
 
 
 def cached_model(key: tuple[Any, ...]) -> tuple[ContinuumWallModel, str]:
     """(model, where it came from): "memory" (this process built or read it before), "disk"
-    (:mod:`endoforce.wall.cache`, written by an earlier process) or "built" (now, then
-    stored there)."""
-    if key in _MODELS:
-        return _MODELS[key], "memory"
-    model, source = stored_model(key), "disk"
-    if model is None:
-        model, source = build_continuum_model(*key), "built"
-        cache.store(CACHE_NAME, key, _stamp(), *model.to_arrays())
-    if len(_MODELS) >= _KEPT:
-        del _MODELS[next(iter(_MODELS))]
-    _MODELS[key] = model
-    return model, source
+    (:mod:`endoforce.cache`, written by an earlier process) or "built" (now, then stored
+    there)."""
+    return cache.fetch(CACHE_NAME, key, _stamp(), _MODELS, lambda: build_continuum_model(*key),
+                       ContinuumWallModel.to_arrays, ContinuumWallModel.from_arrays, _KEPT)
 
 
 def model_for(params: Params, **mesh_options: Any) -> ContinuumWallModel:

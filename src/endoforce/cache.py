@@ -1,12 +1,14 @@
-"""Results of a pure computation kept on disk between processes: the condensed continuum-wall
-model (docs/wall.md, "Cache").
+"""Results of a pure computation kept on disk between processes (docs/architecture.md, "Cache"):
+the condensed continuum-wall model (docs/wall.md, "Cache") and the growth body's
+discretisation (docs/growth.md, "Cache").
 
-The condensed model (:class:`endoforce.wall.continuum.ContinuumWallModel`) depends only on the
-wall and membrane parameters and the mesh options (its *key*), never on the membrane profile.
-Building it takes NGSolve's import and a meshing, an assembly and a condensation in every
-fresh ``endoforce forces``, ``growth``, ``invert`` or ``run`` (benchmarks/RESULTS.md). Once
-built, its arrays are written here as one ``.npz`` file (arrays and a JSON header, no pickles)
-named by a hash of
+Both depend only on a few parameters and the mesh options (their *key*): the condensed wall
+(:class:`endoforce.wall.continuum.ContinuumWallModel`) never on the membrane profile, the growth
+discretisation (:class:`endoforce.actin.discretisation.Discretisation`) only on R_A and the FE
+options. Building either takes NGSolve's import and a meshing and an assembly in every fresh
+``endoforce forces``, ``growth``, ``invert`` or ``run`` (benchmarks/RESULTS.md). Once built,
+the arrays are written here as one ``.npz`` file (arrays and a JSON header, no pickles) named
+by a hash of
 
 * the key (every float written exactly, by ``float.hex``),
 * the *stamp* of the code: the versions of NGSolve and numpy and the source of the modules that
@@ -21,8 +23,9 @@ off. A folder that cannot be written, or a file that is unreadable, truncated or
 is passed over: the caller then computes as without a cache (and a bad file is rewritten).
 Files appear only once complete (:func:`endoforce.jsonio.replaced_atomically`), so processes
 that build the same entry at once (the workers of a study) never read a half-written file.
-This module knows nothing of what it stores; the wall model's arrays are
-``continuum.ContinuumWallModel.to_arrays`` / ``from_arrays``.
+This module knows nothing of what it stores: :func:`fetch` takes the builder and the two
+conversions to and from arrays (``ContinuumWallModel.to_arrays`` / ``from_arrays``,
+``Discretisation.to_arrays`` / ``from_arrays``).
 """
 
 from __future__ import annotations
@@ -30,10 +33,11 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+from collections.abc import Callable
 from functools import lru_cache
 from importlib import metadata
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -44,6 +48,7 @@ ENV = "ENDOFORCE_CACHE_DIR"
 _OFF = {"", "0", "off", "none", "false", "no"}
 #: Format of the files (bumped when how entries are stored changes).
 _FORMAT = 1
+T = TypeVar("T")
 
 
 def cache_dir() -> Path | None:
@@ -131,3 +136,24 @@ def store(name: str, key: tuple[Any, ...], stamp: str, arrays: dict[str, np.ndar
     except OSError:
         return None
     return path
+
+
+def fetch(name: str, key: tuple[Any, ...], stamp: str, memory: dict[tuple[Any, ...], T],
+          build: Callable[[], T],
+          to_arrays: Callable[[T], tuple[dict[str, np.ndarray], dict[str, Any]]],
+          from_arrays: Callable[[dict[str, np.ndarray], dict[str, Any]], T | None],
+          kept: int = 16) -> tuple[T, str]:
+    """(object of ``key``, where it came from): "memory" (``memory``, this process's dict of the
+    ``kept`` latest), "disk" (an entry written by an earlier process; ``from_arrays`` returns
+    None for a damaged one) or "built" (now, by ``build()``, then stored)."""
+    if key in memory:
+        return memory[key], "memory"
+    got = load(name, key, stamp)
+    obj, source = (None if got is None else from_arrays(*got)), "disk"
+    if obj is None:
+        obj, source = build(), "built"
+        store(name, key, stamp, *to_arrays(obj))
+    if len(memory) >= kept:
+        del memory[next(iter(memory))]
+    memory[key] = obj
+    return obj, source
