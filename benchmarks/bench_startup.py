@@ -16,6 +16,13 @@ filled by one untimed ``growth --no-figures`` per tree first; ``--cache off`` ti
 run ever (``ENDOFORCE_CACHE_DIR=off``, every process builds everything). Older trees build it
 either way. (``--wall-cache`` is the option's older name.)
 
+Bytecode: as in a user's installation (pip compiles the package; Python writes
+``__pycache__`` on a module's first import), each tree's ``.pyc`` files are written by the
+untimed first runs and read by the timed ones; the child's ``PYTHONDONTWRITEBYTECODE`` is
+removed. This project's build machine sets it, so the measurements before 2026-12-17 (session
+6) compiled endoforce's modules in every process; the difference is within the host's noise
+(benchmarks/RESULTS.md, "After the growth discretisation cache").
+
 Run: .venv/bin/python benchmarks/bench_startup.py --pythonpath /tmp/base11/src \
          --pythonpath src [--repeats 5] [--cases help,forces,forces-nofig,growth,growth-nofig]
          [--cache warm|off]
@@ -59,6 +66,10 @@ def run_once(pythonpath: str, args: list[str], cache: str) -> tuple[float, float
         argv = [sys.executable, "-m", module, *(tmp if a == "OUT" else a for a in args)]
         env = {**os.environ, "PYTHONPATH": str(Path(pythonpath).resolve()),
                "ENDOFORCE_CACHE_DIR": cache}
+        # as a user's installation: the modules' bytecode is written once and read after
+        # (``PYTHONDONTWRITEBYTECODE``, set on some build machines, would compile every
+        # module of the tree again in every process; module docstring)
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         res = subprocess.run(argv, env=env, cwd=tmp, capture_output=True)
@@ -83,9 +94,9 @@ def main() -> None:
     cases = opts.cases.split(",")
     cache_dir = tempfile.TemporaryDirectory(prefix="bench-startup-cache-")
     cache = cache_dir.name if opts.cache == "warm" else "off"
-    if opts.cache == "warm":
-        for tree in opts.pythonpath:
-            run_once(tree, CASES["growth-nofig"], cache)
+    for tree in opts.pythonpath:  # fills the cache (warm) and writes each tree's bytecode
+        run_once(tree, CASES["growth-nofig"], cache)
+        run_once(tree, CASES["forces"], cache)
     times: dict[tuple[str, str], list[tuple[float, float]]] = {}
     failed: set[tuple[str, str]] = set()
     for _ in range(opts.repeats):

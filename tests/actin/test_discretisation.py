@@ -132,3 +132,15 @@ def test_the_ngsolve_body_is_built_on_demand_at_the_models_state(folder):
     np.testing.assert_array_equal(fe.u.vec.FV().NumPy(), result.state.u)
     other = FEBody(Params(), dataclasses.replace(COARSE, h_face_nm=4.0))
     assert not other.matches(model.body.disc)
+
+
+def test_a_fresh_growth_stage_with_a_warm_cache_imports_no_ngsolve(folder):
+    """``endoforce growth`` (its stage, with the forces for its stop target) of a later process:
+    neither the wall nor the network needs NGSolve once both are on disk."""
+    script = ("import sys; from endoforce.stages import growth; "
+              "r = growth(figures=False); "
+              "print(r.growth.converged, 'ngsolve' in sys.modules)")
+    env = {**os.environ, cache.ENV: str(folder)}
+    runs = [subprocess.run([sys.executable, "-c", script], env=env, capture_output=True,
+                           text=True, check=True).stdout.split()[-2:] for _ in range(2)]
+    assert runs == [["True", "True"], ["True", "False"]]
