@@ -87,7 +87,7 @@ def test_the_arrays_do_not_depend_on_the_parameters_left_out_of_the_key():
     _assert_same(base, other)
 
 
-@pytest.mark.parametrize("damage", ["truncate", "nan", "shape"])
+@pytest.mark.parametrize("damage", ["truncate", "nan", "shape", "dimensions"])
 def test_a_damaged_file_is_rebuilt(folder, damage):
     built, _ = discretisation_for(Params(), COARSE)
     path = next(folder.glob(f"{dz.CACHE_NAME}-*.npz"))
@@ -98,8 +98,10 @@ def test_a_damaged_file_is_rebuilt(folder, damage):
             arrays = {k: data[k] for k in data.files}
         if damage == "nan":
             arrays["B"][3, 2, 1] = np.nan
-        else:
+        elif damage == "shape":
             arrays["weight"] = arrays["weight"][:-1]
+        else:
+            arrays["dofs"] = arrays["dofs"].ravel()
         np.savez(path, **arrays)
     dz._DISCRETISATIONS.clear()
     again, source = discretisation_for(Params(), COARSE)

@@ -129,9 +129,10 @@ class Discretisation:
             disc = cls(ndof=int(header["ndof"]),
                        face_length_nm=float(header["face_length_nm"]),
                        storage_lower=bool(header["storage_lower"]), **values)
-        except (KeyError, TypeError, ValueError):
+            ok = disc.consistent()
+        except (KeyError, TypeError, ValueError, AttributeError):
             return None
-        return disc if disc.consistent() else None
+        return disc if ok else None
 
     def consistent(self) -> bool:
         """The shapes fit together and every number is finite."""
@@ -153,9 +154,11 @@ class Discretisation:
         values = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
         arrays = [v.data if name in _SPARSE else v for name, v in values.items()
                   if name in _SPARSE or isinstance(v, np.ndarray)]
-        indices_ok = all(np.all((a >= 0) & (a < self.ndof)) for a in
-                         (self.dofs, self.el_dofs, self.storage_rows, self.storage_cols,
-                          self.face_dofs))
+        indices_ok = all(np.all((a >= 0) & (a < n)) for a, n in
+                         ((self.dofs, self.ndof), (self.el_dofs, self.ndof),
+                          (self.storage_rows, self.ndof), (self.storage_cols, self.ndof),
+                          (self.face_dofs, self.ndof), (self.ip_element, n_el),
+                          (self.triangles, n_vertex)))
         return indices_ok and all(np.all(np.isfinite(a)) for a in arrays
                                   if np.issubdtype(a.dtype, np.number))
 
