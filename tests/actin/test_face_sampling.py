@@ -1,4 +1,4 @@
-"""Face sampling matrices (``traction.FaceSampling``, built by actin/fe.py) and the
+"""Face sampling matrices (``Discretisation.face_u_r`` etc., built by actin/fe.py) and the
 column-batched sensitivity: the same numbers as NGSolve's evaluation per column, to
 round-off."""
 

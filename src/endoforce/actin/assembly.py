@@ -80,7 +80,12 @@ class PointAssembly:
         """(Psi, P, A, dP/dq) at the integration points, up to the given derivative order
         (0: Psi only, 1: Psi and P, 2: all; ``tangent`` / ``growth`` False leave A / dP/dq
         out, None, in the Fung law)."""
-        h, growth_ip = self.gradient(u), q * self.depth
+        return self._law(self.gradient(u), q * self.depth, derivatives, tangent=tangent,
+                         growth=growth)
+
+    def _law(self, h: np.ndarray, growth_ip: np.ndarray, derivatives: int, *,
+             tangent: bool = True, growth: bool = True) -> tuple[np.ndarray | None, ...]:
+        """:meth:`_response` from the gradient h (n_ip, 5) and the growth q * depth."""
         if self.linear:
             psi, P, A, dP_dg = linear_arrays(h, growth_ip, self.material)
             return psi, P, A, dP_dg * self.depth[:, None]
@@ -124,10 +129,10 @@ class PointAssembly:
         return sp.csc_matrix((local.ravel(), self.dofs.ravel(), self._dq_indptr),
                              shape=(self.disc.ndof, len(self.weight)))
 
-    def _elastic(self, u: np.ndarray, q: np.ndarray
+    def _elastic(self, h: np.ndarray, growth: np.ndarray
                  ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
-        """(h, F_e or None in the linear mode, both components first; the growth)."""
-        h, growth = self.gradient(u), q * self.depth
+        """(h, F_e or None in the linear mode, both components first; the growth) from the
+        gradient h (n_ip, 5) and the growth q * depth."""
         if self.linear:
             return h.T, None, growth
         Fe = (h + np.asarray(IDENTITY)).T
@@ -137,20 +142,23 @@ class PointAssembly:
 
     def strain(self, u: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(J_e, max principal elastic strain) at every integration point."""
-        return strain_measures(*self._elastic(u, q), np.sqrt,
+        return self._strain(self.gradient(u), q * self.depth)
+
+    def _strain(self, h: np.ndarray, growth: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return strain_measures(*self._elastic(h, growth), np.sqrt,
                                lambda x, above, below: np.where(x > 0, above, below))
 
     def fields(self, u: np.ndarray, q: np.ndarray) -> dict[str, np.ndarray]:
         """G_zz, the Cauchy sigma_zz (MPa) and J_e at every integration point."""
-        P = self._response(u, q, 1)[1]
+        h, growth = self.gradient(u), q * self.depth
+        P = self._law(h, growth, 1)[1]
         if self.linear:  # small strain: P is the Cauchy stress (s_rr, s_rz, s_rz, s_zz, s_tt)
             szz = P[:, 3]
         else:
-            f = self.gradient(u) + np.asarray(IDENTITY)
+            f = h + np.asarray(IDENTITY)
             J = (f[:, 0] * f[:, 3] - f[:, 1] * f[:, 2]) * f[:, 4]
             szz = (P[:, 2] * f[:, 2] + P[:, 3] * f[:, 3]) / J
-        return {"G_zz": 1.0 + q * self.depth, "sigma_zz_mpa": szz,
-                "J_e": self.strain(u, q)[0]}
+        return {"G_zz": 1.0 + growth, "sigma_zz_mpa": szz, "J_e": self._strain(h, growth)[0]}
 
 
 def _storage_map(pattern: tuple[np.ndarray, np.ndarray, bool], el_dofs: np.ndarray, n: int

@@ -75,11 +75,16 @@ class GrowthModel:
     def __init__(self, params: Params, options: GrowthOptions = GrowthOptions()) -> None:
         self.params = params
         self.options = options
-        disc, self.discretisation_source = discretisation_for(params, options)
         self._fe: FEBody | None = None
-        if options.assembly == "ngsolve":
-            assembler = self._fe = self._new_fe_body(disc)
+        if options.assembly == "ngsolve":  # NGSolve's forms: the body that also builds the arrays
+            from endoforce.actin.fe import FEBody
+
+            fe = FEBody(params, options)
+            disc, self.discretisation_source = cached_discretisation(params, options,
+                                                                     fe.discretisation)
+            assembler = self._fe = self._checked(fe, disc)
         else:
+            disc, self.discretisation_source = discretisation_for(params, options)
             assembler = PointAssembly(disc, params, options.linear)
         self.body = GrowthBody(params, options, disc, assembler)
         self.recovery = FaceRecovery(self.body)
@@ -163,14 +168,15 @@ class GrowthModel:
         the model assembles with it), at the model's current state: its mesh, spaces and
         CFs, e.g. for the ParaView export."""
         if self._fe is None:
-            self._fe = self._new_fe_body(self.body.disc)
+            from endoforce.actin.fe import FEBody
+
+            self._fe = self._checked(FEBody(self.params, self.options), self.body.disc)
         self._fe.load(self.body.u_np, self.body.q_np)
         return self._fe
 
-    def _new_fe_body(self, disc: Discretisation) -> FEBody:
-        from endoforce.actin.fe import FEBody
-
-        fe = FEBody(self.params, self.options)
+    @staticmethod
+    def _checked(fe: FEBody, disc: Discretisation) -> FEBody:
+        """``fe``, once it is known to hold the dofs and points of ``disc``."""
         if not fe.matches(disc):  # a cached discretisation of another mesh: never expected
             raise RuntimeError("the NGSolve mesh differs from the cached discretisation; "
                                "clear the cache (endoforce info shows its folder)")

@@ -8,7 +8,8 @@ back-solves (forward sensitivities: n_basis solves, where an adjoint would need 
 point, ~25x more here); the reaction derivative K du/dc_j + dr/dq phi_j gives
 d f_ref / dc_j, and the spatial frame adds the stretch and the sliding of the face. Every step
 takes all columns at once: the face rows of K, the face mass solve and the face samples are
-matrix products (``traction.FaceSampling``), with no NGSolve evaluation per column.
+matrix products (the face sampling matrices of ``discretisation.Discretisation``), with no
+NGSolve evaluation per column.
 """
 
 from __future__ import annotations
@@ -109,7 +110,7 @@ def traction_sensitivity(body: GrowthBody, recovery: FaceRecovery, result: Growt
         rhs = np.asarray(body.dresidual_matrix() @ phi)
         du_dc = -body.solve_tangent(rhs)  # one factorisation, a block back-solve
         # the reaction derivative K du/dc + dr/dc at the face dofs, then every column's face
-        # fields: sparse products with the face sampling matrices (traction.FaceSampling)
+        # fields: sparse products with the discretisation's face sampling matrices
         react = recovery.reaction_rows() @ du_dc + rhs[recovery.face_dofs]
         _, df_ref, dur_c, ddur_c = recovery.face_fields(du_dc, react)
         if frame == "spatial":

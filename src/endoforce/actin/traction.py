@@ -11,8 +11,9 @@ f_sim(x) = f_ref(R) / (lambda_r lambda_theta), lambda_r = 1 + du_r/dR, lambda_th
 where the edge has pulled in (x > x(R_A)), f_sim = 0.
 
 All three sampled quantities (u_r, du_r/dR, the traction) are linear in the dofs, so they are
-sparse sampling matrices of the body's discretisation (:class:`FaceSampling`; built once with
-NGSolve's own evaluation of unit vectors, the same numbers as a CF evaluation to round-off):
+sparse sampling matrices of the body's discretisation (``Discretisation.face_u_r``,
+``face_du_r_dR``, ``face_traction``; built once with NGSolve's own evaluation of unit vectors,
+the same numbers as a CF evaluation to round-off):
 a state's face fields, and a Jacobian's tens of columns (``sensitivity.py``), are a few matrix
 products, in numpy alone.
 """
@@ -60,19 +61,6 @@ class FaceTraction:
     net_sp: float
 
 
-@dataclass(frozen=True)
-class FaceSampling:
-    """Sparse sampling matrices of the face samples (:attr:`FaceRecovery.sampling`).
-
-    u_r, du_r_dR : (n_samples, ndof): u_r and du_r/dR at the samples from displacement dofs;
-    traction : (n_samples, n_face_dofs): f_ref at the samples from the face traction dofs.
-    """
-
-    u_r: sp.csr_matrix
-    du_r_dR: sp.csr_matrix
-    traction: sp.csr_matrix
-
-
 class FaceRecovery:
     """Face mass matrix, face dofs and face samples of a body (module docstring); the arrays
     are the body's ``Discretisation``'s, the mass matrix is factorised here once."""
@@ -84,8 +72,6 @@ class FaceRecovery:
         self._mass_cho = sla.cho_factor(disc.face_mass)
         self._face_ones = disc.face_ones
         self.R = disc.face_R_nm
-        self.sampling = FaceSampling(u_r=disc.face_u_r, du_r_dR=disc.face_du_r_dR,
-                                     traction=disc.face_traction)
         self._face_rows: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     def reaction(self) -> np.ndarray:
@@ -95,8 +81,8 @@ class FaceRecovery:
     def displacement_samples(self, du: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(u_r, du_r/dR) at the face samples from displacement dofs ``du``, (ndof,) or
         (ndof, k)."""
-        s = self.sampling
-        return s.u_r @ du, s.du_r_dR @ du
+        disc = self.body.disc
+        return disc.face_u_r @ du, disc.face_du_r_dR @ du
 
     def reaction_rows(self) -> sp.csr_matrix:
         """The rows ``face_dofs`` of the body's currently assembled tangent, (n_face_dofs,
@@ -119,7 +105,7 @@ class FaceRecovery:
         products)."""
         coef = sla.cho_solve(self._mass_cho, react)
         ur, dur = self.displacement_samples(du)
-        return coef, self.sampling.traction @ coef, ur, dur
+        return coef, self.body.disc.face_traction @ coef, ur, dur
 
     def stretches(self, ur: np.ndarray, dur: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(lambda_r, lambda_theta) on the face; lambda_theta -> lambda_r on the axis."""
