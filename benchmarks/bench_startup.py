@@ -23,6 +23,16 @@ removed. This project's build machine sets it, so the measurements before 2026-1
 6) compiled endoforce's modules in every process; the difference is within the host's noise
 (benchmarks/RESULTS.md, "After the growth discretisation cache").
 
+The libraries' floor (``--cases floor``): a fresh process that only imports the third-party
+modules that ``growth --no-figures`` imports itself (found once per tree from its
+``-X importtime`` list: each third-party module imported by endoforce's or the standard
+library's code, not by another library), with nothing of endoforce. It is what the command
+would cost if endoforce's own code took no time, so ``growth`` minus ``floor`` is endoforce's
+part: its solve, its figure (drawn by the background process after the solve) and its own
+modules. A ``--pythonpath`` may hold several folders joined by ``:`` (e.g. an older scipy
+installed with ``pip install --target /tmp/scipy116 scipy==1.16.3 --no-deps`` in front of
+``src``), to time the same tree against another version of a library.
+
 Run: .venv/bin/python benchmarks/bench_startup.py --pythonpath /tmp/base11/src \
          --pythonpath src [--repeats 5] [--cases help,forces,forces-nofig,growth,growth-nofig]
          [--cache warm|off]
@@ -34,6 +44,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import resource
 import subprocess
 import sys
@@ -52,20 +63,78 @@ CASES = {
     "invert": ["invert", "--out", "OUT"],
     "run": ["run", "--out", "OUT"],
     "run-nofig": ["run", "--no-figures", "--out", "OUT"],
+    "floor": ["FLOOR"],  # the libraries' floor of growth --no-figures (module docstring)
 }
+#: the command whose own third-party imports make the ``floor`` case
+FLOOR_OF = "growth-nofig"
 DEFAULT_CASES = "help,forces,forces-nofig,growth,growth-nofig"
 
 
-def run_once(pythonpath: str, args: list[str], cache: str) -> tuple[float, float] | None:
-    """(wall s, CPU s) of one fresh process, or None when it fails (e.g. an unknown option);
-    ``cache`` is its ENDOFORCE_CACHE_DIR."""
+def _folders(pythonpath: str) -> list[Path]:
+    return [Path(f).resolve() for f in pythonpath.split(os.pathsep)]
+
+
+def _argv(pythonpath: str, args: list[str], out: str) -> list[str]:
+    """``python -m <the tree's console module> args`` with OUT replaced by ``out``."""
+    # the console command's module where the tree has one (endoforce.entry), else the CLI
+    module = ("endoforce.entry" if any((f / "endoforce" / "entry.py").exists()
+                                       for f in _folders(pythonpath)) else "endoforce.cli")
+    return [sys.executable, "-m", module, *(out if a == "OUT" else a for a in args)]
+
+
+def _env(pythonpath: str, cache: str) -> dict[str, str]:
+    return {**os.environ, "PYTHONPATH": os.pathsep.join(map(str, _folders(pythonpath))),
+            "ENDOFORCE_CACHE_DIR": cache}
+
+
+_IMPORT_LINE = re.compile(r"import time:\s+\d+ \|\s+\d+ \|( *)(\S+)")
+
+
+def library_imports(pythonpath: str, args: list[str], cache: str) -> list[str]:
+    """The third-party modules that the command ``args`` imports itself, in their order of
+    import: from its ``-X importtime`` list, each module whose package is neither endoforce's
+    nor the standard library's and which endoforce's or the standard library's code imported
+    (not another library: that import is part of its parent's time)."""
     with tempfile.TemporaryDirectory() as tmp:
-        # the console command's module where the tree has one (endoforce.entry), else the CLI
-        module = ("endoforce.entry" if (Path(pythonpath) / "endoforce" / "entry.py").exists()
-                  else "endoforce.cli")
-        argv = [sys.executable, "-m", module, *(tmp if a == "OUT" else a for a in args)]
-        env = {**os.environ, "PYTHONPATH": str(Path(pythonpath).resolve()),
-               "ENDOFORCE_CACHE_DIR": cache}
+        argv = [sys.executable, "-X", "importtime", *_argv(pythonpath, args, tmp)[1:]]
+        res = subprocess.run(argv, env=_env(pythonpath, cache), cwd=tmp, capture_output=True,
+                             text=True)
+    entries = [(len(m.group(1)) // 2, m.group(2)) for line in res.stderr.splitlines()
+               if (m := _IMPORT_LINE.match(line))]
+
+    def third_party(name: str) -> bool:
+        top = name.split(".")[0]
+        return top != "endoforce" and top not in sys.stdlib_module_names \
+            and not top.startswith("_")
+
+
+    # importtime prints a module after the modules it imported, one level deeper: read
+    # backwards, the enclosing module of an entry at depth d is the last one seen at d - 1
+    parents: list[str] = []
+    found: list[str] = []
+    for depth, name in reversed(entries):
+        del parents[depth:]
+        if third_party(name) and not (parents and third_party(parents[-1])):
+            found.append(name)
+        parents.append(name)
+    # importtime lists the failed tries too (sitecustomize): keep what imports in that path
+    names = list(dict.fromkeys(reversed(found)))
+    check = ("import importlib, sys\nfor n in sys.argv[1:]:\n    try:\n"
+             "        importlib.import_module(n)\n        print(n)\n    except ImportError:\n"
+             "        pass")
+    res = subprocess.run([sys.executable, "-c", check, *names], env=_env(pythonpath, cache),
+                         capture_output=True, text=True)
+    return res.stdout.split()
+
+
+def run_once(pythonpath: str, args: list[str], cache: str,
+             floor: list[str] | None = None) -> tuple[float, float] | None:
+    """(wall s, CPU s) of one fresh process, or None when it fails (e.g. an unknown option);
+    ``cache`` is its ENDOFORCE_CACHE_DIR. The ``floor`` case imports the modules ``floor``."""
+    with tempfile.TemporaryDirectory() as tmp:
+        argv = ([sys.executable, "-c", "import " + ", ".join(floor or ["sys"])]
+                if args == ["FLOOR"] else _argv(pythonpath, args, tmp))
+        env = _env(pythonpath, cache)
         # as a user's installation: the modules' bytecode is written once and read after
         # (``PYTHONDONTWRITEBYTECODE``, set on some build machines, would compile every
         # module of the tree again in every process; module docstring)
@@ -79,6 +148,18 @@ def run_once(pythonpath: str, args: list[str], cache: str) -> tuple[float, float
         return None
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     return wall, cpu
+
+
+def host_probe_ms() -> float:
+    """The host's speed now: the best of 5 runs of a fixed pure-Python loop, ms (printed before
+    and after the timings; on a shared machine it drifts, and the trees' columns compare only
+    within one run)."""
+    best = float("inf")
+    for _ in range(5):
+        t0 = time.perf_counter()
+        sum(i * i for i in range(1_000_000))
+        best = min(best, time.perf_counter() - t0)
+    return 1e3 * best
 
 
 def main() -> None:
@@ -97,6 +178,9 @@ def main() -> None:
     for tree in opts.pythonpath:  # fills the cache (warm) and writes each tree's bytecode
         run_once(tree, CASES["growth-nofig"], cache)
         run_once(tree, CASES["forces"], cache)
+    floors = {tree: library_imports(tree, CASES[FLOOR_OF], cache) for tree in opts.pythonpath
+              if "floor" in cases}
+    probe_before = host_probe_ms()
     times: dict[tuple[str, str], list[tuple[float, float]]] = {}
     failed: set[tuple[str, str]] = set()
     for _ in range(opts.repeats):
@@ -104,7 +188,7 @@ def main() -> None:
             for tree in opts.pythonpath:  # alternate the trees, case by case
                 if (case, tree) in failed:
                     continue
-                got = run_once(tree, CASES[case], cache)
+                got = run_once(tree, CASES[case], cache, floors.get(tree))
                 if got is None:
                     failed.add((case, tree))
                 else:
@@ -113,6 +197,8 @@ def main() -> None:
     print(f"# {os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} "
           f"after the runs; cache {opts.cache}; min of {opts.repeats} repeats, "
           "seconds (wall / CPU; median wall)")
+    print(f"# host probe (a fixed Python loop, best of 5): {probe_before:.0f} ms before, "
+          f"{host_probe_ms():.0f} ms after")
     print("| case | " + " | ".join(opts.pythonpath) + " |")
     print("|---|" + "---|" * len(opts.pythonpath))
     for case in cases:
@@ -123,8 +209,11 @@ def main() -> None:
             cells.append("n/a" if not got else
                          f"{walls[0]:.2f} / {min(c for _, c in got):.2f}; "
                          f"{walls[len(walls) // 2]:.2f}")
-        print(f"| `{' '.join(CASES[case]).replace(' --out OUT', '')}` | " + " | ".join(cells)
-              + " |")
+        name = (f"floor: import of the libraries of `{' '.join(CASES[FLOOR_OF][:-2])}`"
+                if case == "floor" else f"`{' '.join(CASES[case]).replace(' --out OUT', '')}`")
+        print(f"| {name} | " + " | ".join(cells) + " |")
+    for tree, modules in floors.items():
+        print(f"# floor of {tree}: import {', '.join(modules)}")
     cache_dir.cleanup()
 
 
