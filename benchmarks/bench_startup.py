@@ -90,15 +90,18 @@ def _env(pythonpath: str, cache: str) -> dict[str, str]:
 _IMPORT_LINE = re.compile(r"import time:\s+\d+ \|\s+\d+ \|( *)(\S+)")
 
 
-def library_imports(pythonpath: str, args: list[str], cache: str) -> list[str]:
+def library_imports(pythonpath: str, args: list[str], cache: str) -> list[str] | None:
     """The third-party modules that the command ``args`` imports itself, in their order of
     import: from its ``-X importtime`` list, each module whose package is neither endoforce's
     nor the standard library's and which endoforce's or the standard library's code imported
-    (not another library: that import is part of its parent's time)."""
+    (not another library: that import is part of its parent's time). None if the command
+    fails in that tree (an option it does not know)."""
     with tempfile.TemporaryDirectory() as tmp:
         argv = [sys.executable, "-X", "importtime", *_argv(pythonpath, args, tmp)[1:]]
         res = subprocess.run(argv, env=_env(pythonpath, cache), cwd=tmp, capture_output=True,
                              text=True)
+    if res.returncode != 0:
+        return None
     entries = [(len(m.group(1)) // 2, m.group(2)) for line in res.stderr.splitlines()
                if (m := _IMPORT_LINE.match(line))]
 
@@ -186,7 +189,7 @@ def main() -> None:
     for _ in range(opts.repeats):
         for case in cases:
             for tree in opts.pythonpath:  # alternate the trees, case by case
-                if (case, tree) in failed:
+                if (case, tree) in failed or (case == "floor" and floors[tree] is None):
                     continue
                 got = run_once(tree, CASES[case], cache, floors.get(tree))
                 if got is None:
@@ -213,7 +216,8 @@ def main() -> None:
                 if case == "floor" else f"`{' '.join(CASES[case]).replace(' --out OUT', '')}`")
         print(f"| {name} | " + " | ".join(cells) + " |")
     for tree, modules in floors.items():
-        print(f"# floor of {tree}: import {', '.join(modules)}")
+        if modules is not None:
+            print(f"# floor of {tree}: import {', '.join(modules)}")
     cache_dir.cleanup()
 
 
