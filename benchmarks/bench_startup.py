@@ -156,7 +156,8 @@ def run_once(pythonpath: str, args: list[str], cache: str,
 def host_probe_ms() -> float:
     """The host's speed now: the best of 5 runs of a fixed pure-Python loop, ms (printed before
     and after the timings; on a shared machine it drifts, and the trees' columns compare only
-    within one run)."""
+    within one run). It does not always follow the commands' drift (benchmarks/RESULTS.md,
+    "The libraries' floor"): a hint, not a correction."""
     best = float("inf")
     for _ in range(5):
         t0 = time.perf_counter()
