@@ -83,10 +83,17 @@ def _argv(pythonpath: str, args: list[str], out: str) -> list[str]:
 
 
 def _env(pythonpath: str, cache: str) -> dict[str, str]:
-    return {**os.environ, "PYTHONPATH": os.pathsep.join(map(str, _folders(pythonpath))),
-            "ENDOFORCE_CACHE_DIR": cache}
+    """The environment of every child process: the tree's path and the cache folder."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(map(str, _folders(pythonpath))),
+           "ENDOFORCE_CACHE_DIR": cache}
+    # as a user's installation: the modules' bytecode is written once and read after
+    # (``PYTHONDONTWRITEBYTECODE``, set on some build machines, would compile every
+    # module of the tree again in every process; module docstring)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    return env
 
 
+#: A line of ``-X importtime``: the module's name follows one space and two more per level.
 _IMPORT_LINE = re.compile(r"import time:\s+\d+ \|\s+\d+ \|( *)(\S+)")
 
 
@@ -109,7 +116,6 @@ def library_imports(pythonpath: str, args: list[str], cache: str) -> list[str] |
         top = name.split(".")[0]
         return top != "endoforce" and top not in sys.stdlib_module_names \
             and not top.startswith("_")
-
 
     # importtime prints a module after the modules it imported, one level deeper: read
     # backwards, the enclosing module of an entry at depth d is the last one seen at d - 1
@@ -138,10 +144,6 @@ def run_once(pythonpath: str, args: list[str], cache: str,
         argv = ([sys.executable, "-c", "import " + ", ".join(floor or ["sys"])]
                 if args == ["FLOOR"] else _argv(pythonpath, args, tmp))
         env = _env(pythonpath, cache)
-        # as a user's installation: the modules' bytecode is written once and read after
-        # (``PYTHONDONTWRITEBYTECODE``, set on some build machines, would compile every
-        # module of the tree again in every process; module docstring)
-        env.pop("PYTHONDONTWRITEBYTECODE", None)
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         res = subprocess.run(argv, env=env, cwd=tmp, capture_output=True)
