@@ -37,10 +37,9 @@ TOMO14 = REPO / "tests" / "data" / "actincme" / "Membrane_2018June_Tomo14_Early_
 def coat_rows() -> list[dict[str, Any]]:
     """The paper's stage four ways: flat/full coat x normal/axial force (continuum wall), and
     the growth profile fitted to the flat and full coat's normal-direction f_A."""
-    from endoforce.balance import forces_grid
+    from endoforce.balance import forces_grid, solve_balance
     from endoforce.inverse import invert
     from endoforce.meridian import Meridian
-    from endoforce.meridian.balance import meridian_balance
     from endoforce.params import Params
     from endoforce.shape import GaussianShape
 
@@ -50,7 +49,7 @@ def coat_rows() -> list[dict[str, Any]]:
     rows = []
     for coat in ("flat", "full"):
         for direction in ("normal", "axial"):
-            b = meridian_balance(meridian, params, coat=coat, direction=direction,
+            b = solve_balance(meridian, params, coat=coat, direction=direction,
                                  height=shape)
             row = {"coat": coat, "direction": direction, "f_A0": b.state.f_A_n_mpa[0],
                    "peak": b.peak_pull_mpa, "F_A": b.F_A_pN, "R_W": b.R_W_nm,

@@ -20,8 +20,8 @@ def test_crossing_is_interpolated_not_snapped():
 def test_F_A_of_uniform_pull_is_pi_R_squared_P():
     r = np.linspace(0, 100, 1001)
     f = np.where(r < 50, -0.5, 0.5 * 50**2 / (100**2 - 50**2))
-    nums = balance_numbers(r, f)
-    assert nums.R_W_nm == pytest.approx(50, abs=0.1)
+    nums = balance_numbers(r, r, f)
+    assert nums.x_W == pytest.approx(50, abs=0.1)
     assert nums.F_A_pN == pytest.approx(np.pi * 50**2 * 0.5, rel=3e-3)
 
 

@@ -1,34 +1,44 @@
-"""Force balance and the required actin force (docs/model.md §6).
+"""The force balance and the required actin force on a membrane of any depth (docs/model.md §6
+and §12.6-§12.7): the one forces core.
 
-f_A(r) = -(P0 + f_W + f_M + f_CGP) on 0 <= r <= R_A (eq. 1); R_W is the first radius where f_A
-changes from pulling (< 0) to pushing (> 0), interpolated; F_A = |int_0^R_W 2 pi r f_A dr|.
+Every membrane is a meridian (:class:`endoforce.meridian.geometry.Meridian`); the paper's
+dimple is the meridian of a graph w(r) (:func:`compute_forces` builds it), on which every number
+equals the paper's eq. 1: f_A = -(P0 + f_W + f_M + f_CGP), R_W the first radius where f_A turns
+from pulling to pushing, F_A = |int_0^R_W 2 pi r f_A dr|. :func:`solve_balance` does the rest of
+the stage for any meridian: the wall on its upper envelope (:mod:`endoforce.envelope`), the
+membrane mechanics of :mod:`endoforce.meridian.mechanics`, and the numbers.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
 from endoforce.choices import WALL_MODELS
-from endoforce.disk import relative_net_force
-from endoforce.membrane import H_STENCIL_NM, MembraneForm, Shape, coat_force, helfrich_force
+from endoforce.envelope import solve_envelope_wall, solve_wall, wall_on_meridian
+from endoforce.meridian.geometry import Meridian, _cumulative
+from endoforce.meridian.mechanics import MembraneState, solve_membrane
 from endoforce.params import Params
-from endoforce.profile import MeanProfile, ProfileSet, ProfileSource, load_profiles
 from endoforce.results import Status
-from endoforce.shape import GaussianShape
 from endoforce.wall.base import WallResult
-from endoforce.wall.spring import solve_spring_wall
 
-WallModel = Literal["continuum", "spring"]
+__all__ = ["WALL_MODELS", "ForceBalance", "compute_forces", "first_pull_to_push_crossing", "forces_grid",
+           "pull_to_push_crossing", "solve_balance", "solve_wall"]
 
 #: Default spacing of the forces grid, nm. R_W is interpolated between grid points, and the
 #: profile varies on ~20 nm, so 0.1 nm resolves every force to well below 1e-3 relative.
 GRID_STEP_NM = 0.1
+#: Wall models of a balance: docs/model.md §5's two and none (wall-free cells, §12.6).
+BALANCE_WALLS = ("continuum", "spring", "none")
+#: Part of the meridian's arc length (fractions of its length) over which the axial stress
+#: resultant is averaged for the robust total-force estimate (docs/model.md §12.5): the outer
+#: membrane, away from the tip where the force acts and short of the last few nm where a
+#: smoothing spline is least certain.
+RESULTANT_WINDOW = (0.7, 0.95)
 
 
 def forces_grid(R_A_nm: float, step_nm: float = GRID_STEP_NM,
@@ -39,57 +49,143 @@ def forces_grid(R_A_nm: float, step_nm: float = GRID_STEP_NM,
 
 
 @dataclass(frozen=True)
-class BalanceNumbers:
-    """Headline numbers of a force balance (docs/model.md §6)."""
-
-    R_W_nm: float
-    F_A_pN: float
-    net_force_residual: float
-    peak_pull_mpa: float
-
-
-@dataclass(frozen=True)
 class ForceBalance:
-    """Required actin force and its parts on the forces grid (docs/model.md §6 and §10)."""
+    """The required actin force along a meridian and its numbers (docs/model.md §6, §12.7).
 
-    r_nm: np.ndarray
-    f_A_mpa: np.ndarray
+    Attributes
+    ----------
+    meridian : the membrane (on a graph, sampled at the radii of the forces grid).
+    state : the membrane mechanics (tension, force components, f_M, f_CGP, F_mem).
+    f_W_mpa : the wall's normal pressure on the meridian's grid (0 off its upper envelope).
+    wall : the wall solve on the upper envelope (None with ``wall_model="none"``).
+    params : the parameters of the balance (on traced graphs, A and beta of the fit).
+    coat, direction, coat_along, membrane_form, wall_model : the model options.
+    R_W_nm, s_W_nm : radius and arc length where f_A . e_z first turns from pull to push (NaN
+        when it never does, or never pulls).
+    F_A_pN : |int f_A . e_z dA| over the pulling region (the whole meridian if it never turns;
+        0 when the actin nowhere pulls, a valid answer for a membrane that needs only pushing).
+    F_axial_pN : int f_A . e_z dA over the whole membrane (< 0: a net pull).
+    F_axial_res_pN : the actin force inside the parallel circles of the outer window from the
+        axial stress resultant, averaged (robust: needs psi'' only, docs/model.md §12.5).
+    net_force_residual : int f_A . e_z dA / int |f_A . e_z| dA (docs/model.md §6).
+    peak_pull_mpa : largest pulling force density of the actin, per membrane area.
+    depth_nm, neck_radius_nm : of the meridian (neck None on a shape that never folds back).
+    shape : the graph w(r) the meridian was sampled from (None for any other meridian).
+    """
+
+    meridian: Meridian
+    state: MembraneState
     f_W_mpa: np.ndarray
-    f_M_mpa: np.ndarray
-    f_CGP_mpa: np.ndarray
-    P0_mpa: float
+    wall: WallResult | None
+    params: Params
+    coat: str
+    direction: str
+    coat_along: str
+    membrane_form: str
+    wall_model: str
     R_W_nm: float
+    s_W_nm: float
     F_A_pN: float
+    F_axial_pN: float
+    F_axial_res_pN: float
     net_force_residual: float
     peak_pull_mpa: float
-    delta_nm: float
-    beta_per_nm2: float
-    A_nm: float
-    wall: WallResult
-    params: Params
+    depth_nm: float
+    neck_radius_nm: float | None
     shape: Any = field(repr=False, compare=False, default=None)
     elapsed_s: float = 0.0
 
     @property
     def status(self) -> Status:
-        """The wall solve's status: the rest of the stage is closed-form."""
-        return self.wall.status
+        """The wall solve's status (the rest is closed-form); converged without a wall."""
+        return Status.CONVERGED if self.wall is None else self.wall.status
+
+    # the paper's names of the §6 fields, on the meridian's grid
+    @property
+    def r_nm(self) -> np.ndarray:
+        """Radius of each point of the meridian, nm (the forces grid on a graph)."""
+        return self.meridian.r_nm
+
+    @property
+    def f_A_mpa(self) -> np.ndarray:
+        """The actin force's normal component f_A . n, MPa (the paper's f_A on a graph)."""
+        return self.state.f_A_n_mpa
+
+    @property
+    def f_M_mpa(self) -> np.ndarray:
+        """The bare membrane's normal force f_M, MPa (docs/model.md §3)."""
+        return self.state.f_M_mpa
+
+    @property
+    def f_CGP_mpa(self) -> np.ndarray:
+        """The coat's normal force f_CGP, MPa (docs/model.md §4)."""
+        return self.state.f_coat_mpa
+
+    @property
+    def P0_mpa(self) -> float:
+        """Turgor pressure, MPa."""
+        return self.params.P0
+
+    @property
+    def delta_nm(self) -> float:
+        """The uniform push of eq. 13 (docs/model.md §5), nm; NaN without a wall."""
+        return float("nan") if self.wall is None else self.wall.delta_nm
+
+    @property
+    def A_nm(self) -> float | None:
+        """The Gaussian's amplitude when the membrane is one, nm."""
+        value = getattr(self.shape, "A_nm", None)
+        return None if value is None else float(value)
+
+    @property
+    def beta_per_nm2(self) -> float | None:
+        """The Gaussian's beta when the membrane is one, 1/nm^2."""
+        value = getattr(self.shape, "beta_per_nm2", None)
+        return None if value is None else float(value)
 
     def summary(self) -> dict[str, Any]:
-        """The summary.json keys of the forces stage (docs/model.md §10)."""
-        return {
+        """The forces stage's keys of summary.json (docs/model.md §10 and §12.7)."""
+        out: dict[str, Any] = {
             "F_A_pN": self.F_A_pN,
             "R_W_nm": self.R_W_nm,
             "net_force_residual": self.net_force_residual,
-            "delta_nm": self.delta_nm,
-            "beta_per_nm2": self.beta_per_nm2,
-            "A_nm": self.A_nm,
             "peak_pull_mpa": self.peak_pull_mpa,
-            "forces_status": self.status,
-            "forces_elapsed_s": self.elapsed_s,
-            **self.wall.summary(),
-            "params": self.params.to_dict(),
+            "F_axial_pN": self.F_axial_pN,
+            "F_axial_res_pN": self.F_axial_res_pN,
+            "depth_nm": self.depth_nm,
+            "neck_radius_nm": self.neck_radius_nm,
+            "force_direction": self.direction,
+            "coat": self.coat,
+            "coat_along": self.coat_along,
+            "membrane_form": self.membrane_form,
         }
+        if self.shape is not None and self.A_nm is not None:
+            out.update(beta_per_nm2=self.beta_per_nm2, A_nm=self.A_nm)
+        out.update(forces_status=self.status, forces_elapsed_s=self.elapsed_s)
+        if self.wall is not None:
+            out.update(self.wall.summary())
+            out["delta_nm"] = self.wall.delta_nm
+        else:
+            out["wall_model"] = "none"
+        out["params"] = self.params.to_dict()
+        return out
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """forces.csv's columns (docs/model.md §10): r_nm with the paper's f_A, f_W, f_M,
+        f_CGP, P0 and the any-depth ones; F_A = |int f_A_z_mpa 2 pi r ds| (or, on a graph,
+        |int f_A_mpa 2 pi r dr|) up to R_W."""
+        m, st = self.meridian, self.state
+        return {
+            "r_nm": m.r_nm, "f_A_mpa": st.f_A_n_mpa, "f_W_mpa": self.f_W_mpa,
+            "f_M_mpa": st.f_M_mpa, "f_CGP_mpa": st.f_coat_mpa,
+            "P0_mpa": np.full_like(m.s_nm, self.params.P0),
+            "s_nm": m.s_nm, "z_nm": m.z_nm, "psi_rad": m.psi, "f_A_n_mpa": st.f_A_n_mpa,
+            "f_A_z_mpa": st.f_A_z_mpa, "f_A_t_mpa": st.f_A_t_mpa,
+            "lambda_pn_per_nm": st.lam_pn_per_nm, "F_mem_pN": st.F_mem_pN,
+        }
+
+
+# ------------------------------------------------------------------------------ numbers
 
 
 def pull_to_push_crossing(x: np.ndarray, f_mpa: np.ndarray) -> float | None:
@@ -121,71 +217,174 @@ def first_pull_to_push_crossing(r_nm: np.ndarray, f_mpa: np.ndarray) -> float:
     return crossing
 
 
-def _integral_to(r_nm: np.ndarray, f_mpa: np.ndarray, R_nm: float) -> float:
-    """int_0^R 2 pi r f dr with the last partial cell (f linear in it) included, pN."""
-    y = 2 * np.pi * r_nm * f_mpa
-    j = int(np.searchsorted(r_nm, R_nm))
-    full = np.trapezoid(y[:j], r_nm[:j]) if j > 1 else 0.0
-    if 0 < j < r_nm.size and R_nm > r_nm[j - 1]:
-        y_R = np.interp(R_nm, r_nm, y)
-        full += 0.5 * (y[j - 1] + y_R) * (R_nm - r_nm[j - 1])
-    return float(full)
+def _integral_to(x: np.ndarray, y: np.ndarray, x_end: float) -> float:
+    """int_0^x_end y dx (trapezoid, the last partial cell linear in it)."""
+    j = int(np.searchsorted(x, x_end))
+    total = float(np.trapezoid(y[:j], x[:j])) if j > 1 else 0.0
+    if 0 < j < x.size and x_end > x[j - 1]:
+        total += 0.5 * (y[j - 1] + np.interp(x_end, x, y)) * (x_end - x[j - 1])
+    return total
 
 
-def balance_numbers(r_nm: np.ndarray, f_A_mpa: np.ndarray) -> BalanceNumbers:
-    """R_W, F_A, the net-force residual int 2 pi r f_A / int |2 pi r f_A| and the peak pull."""
-    R_W = first_pull_to_push_crossing(r_nm, f_A_mpa)
-    F_A = abs(_integral_to(r_nm, f_A_mpa, R_W))
-    return BalanceNumbers(R_W_nm=R_W, F_A_pN=F_A,
-                          net_force_residual=relative_net_force(r_nm, f_A_mpa),
-                          peak_pull_mpa=float(-np.min(f_A_mpa)))
+@dataclass(frozen=True)
+class BalanceNumbers:
+    """Headline numbers of a force density f along a coordinate x (docs/model.md §6).
+
+    x_W : where f first turns from pulling to pushing (NaN when it never does or never pulls).
+    F_A_pN : |int f 2 pi r dx| over the pulling region (0 when f nowhere pulls).
+    F_axial_pN : int f 2 pi r dx over the whole grid.
+    net_force_residual : F_axial / int |f| 2 pi r dx.
+    """
+
+    x_W: float
+    F_A_pN: float
+    F_axial_pN: float
+    net_force_residual: float
 
 
-def solve_wall(model: WallModel, shape: Shape, params: Params, r_nm: np.ndarray,
-               options: dict[str, Any] | None = None) -> WallResult:
-    """Dispatch to the chosen wall model (docs/model.md §5)."""
-    options = dict(options or {})
-    if model == "spring":
-        return solve_spring_wall(shape, params, r_nm, **options)
-    if model == "continuum":
-        from endoforce.wall.continuum import solve_continuum_wall
+def balance_numbers(x: np.ndarray, r_nm: np.ndarray, f_mpa: np.ndarray) -> BalanceNumbers:
+    """R_W, F_A, the total and the net-force residual of ``f_mpa`` on the grid ``x`` (the
+    radius of a graph, or arc length), the area element 2 pi r dx (docs/model.md §6)."""
+    x, f = np.asarray(x, dtype=float), np.asarray(f_mpa, dtype=float)
+    y = 2.0 * np.pi * np.asarray(r_nm, dtype=float) * f
+    pulls = bool(np.any(f < 0))
+    x_W = float("nan")
+    if pulls:
+        crossing = pull_to_push_crossing(x, f)
+        x_W = float("nan") if crossing is None else crossing
+    total = float(np.trapezoid(y, x))
+    gross = float(np.trapezoid(np.abs(y), x))
+    F_A = abs(_integral_to(x, y, x[-1] if np.isnan(x_W) else x_W)) if pulls else 0.0
+    return BalanceNumbers(x_W, F_A, total, total / gross if gross > 0 else 0.0)
 
-        return solve_continuum_wall(shape, params, r_nm, **options)
-    raise ValueError(f"wall model {model!r} is not one of {', '.join(WALL_MODELS)}")
+
+def resultant_estimate(meridian: Meridian, state: MembraneState, f_W_mpa: np.ndarray,
+                       P0_mpa: float, window: tuple[float, float] = RESULTANT_WINDOW) -> float:
+    """The actin force inside the parallel circles of ``window`` from the stress resultant,
+    -(F_mem + P0 pi r^2 + F_W(s)), averaged over the window (docs/model.md §12.5), pN."""
+    m = meridian
+    F_W = _cumulative(f_W_mpa * np.cos(m.psi) * 2.0 * np.pi * m.r_nm, m.s_nm)
+    inside = -(state.F_mem_pN + P0_mpa * np.pi * m.r_nm**2 + F_W)
+    s_max = m.s_nm[-1]
+    sel = (m.s_nm >= window[0] * s_max) & (m.s_nm <= window[1] * s_max)
+    return float(np.mean(inside[sel]))
 
 
-def compute_forces(params: Params, *, shape: Shape | None = None,
-                   wall: WallModel = "continuum",
-                   profiles: ProfileSource | Sequence[ProfileSource] | ProfileSet
-                   | MeanProfile | None = None,
-                   selection: str | None = None, voxel_nm: float | None = None,
-                   r_nm: np.ndarray | None = None,
-                   membrane_form: MembraneForm = "full",
-                   include_membrane: bool = True, include_coat: bool = True,
-                   membrane_shape: Shape | None = None,
-                   wall_options: dict[str, Any] | None = None) -> ForceBalance:
-    """The whole forces stage: profile -> f_M, f_CGP, f_W -> f_A, R_W, F_A (docs/model.md §2–6).
+# ------------------------------------------------------------------------------ the balance
+
+
+def solve_balance(meridian: Meridian, params: Params, *, wall: str = "continuum",
+                  coat: str = "flat", direction: str = "normal", coat_along: str = "arc",
+                  membrane_form: str = "full", include_membrane: bool = True,
+                  wall_result: WallResult | None = None,
+                  height: Callable[[np.ndarray], np.ndarray] | None = None,
+                  wall_options: dict[str, Any] | None = None,
+                  shape: Any = None) -> ForceBalance:
+    """The forces stage on a meridian: wall, membrane, coat -> f_A and its numbers
+    (docs/model.md §6, §12).
+
+    Parameters
+    ----------
+    meridian : the membrane, from the pole.
+    params : model parameters (P0, sigma, kappa_B, the coat, the wall's).
+    wall : "continuum", "spring" or "none".
+    coat : "flat" (the paper's f_CGP), "full" (the coat's rigidity in the shape equation) or
+        "none".
+    direction : "normal" or "axial" actin force.
+    coat_along : the coat given along arc length ("arc") or membrane area ("area").
+    membrane_form : "full" shape equation or the paper's eq. 2 ("paper"), docs/model.md §3.
+    include_membrane : False leaves f_M out (the paper's spring-bed figures).
+    wall_result : an already solved wall for this membrane (it is not solved again).
+    height : the graph the wall is solved under (default the meridian's upper envelope).
+    wall_options : options of the wall solver.
+    shape : the graph w(r) the meridian was sampled from, kept in the result (figures, the
+        wall's ParaView files, the Gaussian's A and beta).
+    """
+    t0 = time.perf_counter()
+    if wall not in BALANCE_WALLS:
+        raise ValueError(f"wall model {wall!r} is not one of {', '.join(BALANCE_WALLS)}")
+    m = meridian
+    if wall == "none":
+        wall_result = None
+        f_W = np.zeros_like(m.s_nm)
+    else:
+        if wall_result is None:
+            r_grid = m.r_nm if shape is not None else forces_grid(params.R_A)
+            wall_result = solve_envelope_wall(m, params, wall, r_grid, height, wall_options)
+        f_W = wall_on_meridian(m, wall_result)
+    state = solve_membrane(m, params, f_W, coat=coat, direction=direction, along=coat_along,
+                           form=membrane_form, membrane=include_membrane)
+    # int f_A . e_z dA: on a graph over the projected disk, 2 pi r dr, with (f_A . e_z) ds =
+    # (f_A . e_z / cos psi) dr, which is f_A . n dr for the normal force (the paper's eq. 1
+    # quadrature); on any other meridian along s, 2 pi r ds.
+    graph = m.is_graph()
+    if not graph:
+        x, f = m.s_nm, state.f_A_z_mpa
+    elif direction == "normal":
+        x, f = m.r_nm, state.f_A_n_mpa
+    else:
+        x, f = m.r_nm, state.f_A_z_mpa / np.cos(m.psi)
+    nums = balance_numbers(x, m.r_nm, f)
+    pull = -state.f_A_n_mpa if direction == "normal" else -state.f_A_z_mpa
+    return ForceBalance(
+        meridian=m, state=state, f_W_mpa=f_W, wall=wall_result, params=params, coat=coat,
+        direction=direction, coat_along=coat_along, membrane_form=membrane_form,
+        wall_model=wall,
+        R_W_nm=_convert(nums.x_W, x, m.r_nm), s_W_nm=_convert(nums.x_W, x, m.s_nm),
+        F_A_pN=nums.F_A_pN, F_axial_pN=nums.F_axial_pN,
+        F_axial_res_pN=resultant_estimate(m, state, f_W, params.P0),
+        net_force_residual=nums.net_force_residual,
+        peak_pull_mpa=float(np.max(pull)), depth_nm=m.depth_nm,
+        neck_radius_nm=m.neck_radius_nm, shape=shape, elapsed_s=time.perf_counter() - t0)
+
+
+def _convert(value: float, x: np.ndarray, to: np.ndarray) -> float:
+    """``value`` of the coordinate ``x`` in the coordinate ``to`` (NaN stays NaN)."""
+    return float("nan") if np.isnan(value) else float(np.interp(value, x, to))
+
+
+def compute_forces(params: Params, *, shape: Any = None, wall: str = "continuum",
+                   profiles: Any = None, selection: str | None = None,
+                   voxel_nm: float | None = None, r_nm: np.ndarray | None = None,
+                   membrane_form: str = "full", include_membrane: bool = True,
+                   include_coat: bool = True, membrane_shape: Any = None,
+                   wall_options: dict[str, Any] | None = None, coat: str = "flat",
+                   direction: str = "normal", coat_along: str = "arc",
+                   require_width: bool = True) -> ForceBalance:
+    """The forces stage on a graph w(r) (docs/model.md §2-§6): the Gaussian of ``params`` or
+    of traced ``profiles``, or any ``shape``, as a meridian for :func:`solve_balance`.
 
     Parameters
     ----------
     params : model parameters; ``params.A`` and ``params.beta`` define the default profile.
-    shape : membrane shape w(r); default the Gaussian of ``params`` or of ``profiles``.
-    wall : "continuum" (FE contact, default) or "spring" (spring bed).
+    shape : membrane shape w(r) (exact derivatives to order 4); default the Gaussian of
+        ``params`` or of ``profiles``.
+    wall : "continuum" (FE contact, default), "spring" (spring bed) or "none".
     profiles : the traced profiles: file(s) read by :func:`endoforce.profile.load_profiles`
         (with ``selection`` and ``voxel_nm``), a loaded ``ProfileSet`` or its ``MeanProfile``;
         the mean profile's Gaussian fit then replaces params.A and params.beta
         (docs/model.md §2). Give either ``shape`` or ``profiles``, not both.
     selection, voxel_nm : named selection of halves and voxel size of IMOD tracings, for
         profile files only.
-    r_nm : forces grid (default uniform 0.1 nm on 0..R_A).
+    r_nm : forces grid from 0 (default uniform 0.1 nm on 0..R_A).
     membrane_form : "full" shape equation (default) or the paper's eq. 2 ("paper").
     include_membrane, include_coat : switch f_M and f_CGP off (the paper's spring-bed
         figures exclude both).
-    membrane_shape : shape used for f_M and f_CGP only (e.g. the psi(s) polynomial of docs/model.md
-        section 3's alternative); default the same shape as the wall.
+    membrane_shape : the shape whose meridian carries the membrane and coat forces (e.g. the
+        psi(s) polynomial of docs/model.md §3's alternative, which falls back on the Gaussian
+        beyond its fit); the wall is still solved under ``shape``.
     wall_options : keyword options of the wall solver (mesh size, order, ...).
+    coat, direction, coat_along : the any-depth options of :func:`solve_balance`.
+    require_width : raise when the balance has no R_W (the paper's stage needs one); False
+        returns it with R_W = NaN (a membrane that needs only pushing, or pulls everywhere).
+
+    Raises
+    ------
+    ValueError
+        With ``require_width``: f_A never pulls, or never turns to pushing inside R_A.
     """
-    t0 = time.perf_counter()
+    from endoforce.shape import GaussianShape
+
     if profiles is not None:
         fit = _mean_profile(profiles, shape, selection, voxel_nm)
         params = params.replace(A=fit.A_nm, beta=fit.beta_per_nm2)
@@ -194,33 +393,25 @@ def compute_forces(params: Params, *, shape: Shape | None = None,
                          "give profiles= too")
     if shape is None:
         shape = GaussianShape.from_params(params)
-    if r_nm is None:
-        r_nm = forces_grid(params.R_A)
-    r_nm = np.asarray(r_nm, dtype=float)
-    wall_result = solve_wall(wall, shape, params, r_nm, wall_options)
-    zeros = np.zeros_like(r_nm)
-    f_M, f_CGP = zeros, zeros
-    if include_membrane:
-        f_M = _spliced(helfrich_force, shape, membrane_shape, params, r_nm, form=membrane_form)
-    if include_coat:
-        f_CGP = _spliced(coat_force, shape, membrane_shape, params, r_nm)
-    f_A = -(params.P0 + wall_result.f_W_mpa + f_M + f_CGP)
-    numbers = balance_numbers(r_nm, f_A)
-    A_nm = getattr(shape, "A_nm", params.A)
-    beta = getattr(shape, "beta_per_nm2", params.beta)
-    return ForceBalance(
-        r_nm=r_nm, f_A_mpa=f_A, f_W_mpa=wall_result.f_W_mpa, f_M_mpa=f_M, f_CGP_mpa=f_CGP,
-        P0_mpa=params.P0, R_W_nm=numbers.R_W_nm, F_A_pN=numbers.F_A_pN,
-        net_force_residual=numbers.net_force_residual, peak_pull_mpa=numbers.peak_pull_mpa,
-        delta_nm=wall_result.delta_nm, beta_per_nm2=float(beta), A_nm=float(A_nm),
-        wall=wall_result, params=params, shape=shape,
-        elapsed_s=time.perf_counter() - t0)
+    grid = forces_grid(params.R_A) if r_nm is None else np.asarray(r_nm, dtype=float)
+    meridian = Meridian.from_graph(membrane_shape if membrane_shape is not None else shape,
+                                   grid)
+    wall_result = None if wall == "none" else solve_wall(wall, shape, params, grid,
+                                                         wall_options)
+    result = solve_balance(meridian, params, wall=wall, coat=coat if include_coat else "none",
+                           direction=direction, coat_along=coat_along,
+                           membrane_form=membrane_form, include_membrane=include_membrane,
+                           wall_result=wall_result, shape=shape)
+    if require_width and np.isnan(result.R_W_nm):
+        first_pull_to_push_crossing(grid, result.state.f_A_z_mpa)  # raises, naming the cause
+    return result
 
 
-def _mean_profile(profiles: ProfileSource | Sequence[ProfileSource] | ProfileSet | MeanProfile,
-                  shape: Shape | None, selection: str | None,
-                  voxel_nm: float | None) -> MeanProfile:
+def _mean_profile(profiles: Any, shape: Any, selection: str | None,
+                  voxel_nm: float | None) -> Any:
     """The mean profile of the one profile source given (docs/model.md §2)."""
+    from endoforce.profile import MeanProfile, ProfileSet, load_profiles
+
     if shape is not None:
         raise ValueError("compute_forces: give either shape= or profiles=, not both "
                          "(shape would silently replace the traced profiles)")
@@ -231,39 +422,3 @@ def _mean_profile(profiles: ProfileSource | Sequence[ProfileSource] | ProfileSet
         return profiles.mean() if isinstance(profiles, ProfileSet) else profiles
     return load_profiles(profiles, voxel_nm=voxel_nm, selection=selection).mean()
 
-
-def _spliced(force, shape: Shape, membrane_shape: Shape | None, params: Params,
-             r_nm: np.ndarray, **kwargs: Any) -> np.ndarray:
-    """``force`` from ``membrane_shape`` where it is valid, from ``shape`` beyond.
-
-    A shape with ``valid_max_nm`` (the psi(s) polynomial) covers only its fit range; beyond it,
-    less the finite-difference stencil's reach, the force comes from ``shape`` (the Gaussian).
-    """
-    if membrane_shape is None:
-        return force(shape, params, r_nm, **kwargs)
-    f = force(membrane_shape, params, r_nm, **kwargs)
-    limit = getattr(membrane_shape, "valid_max_nm", None)
-    if limit is not None:
-        beyond = r_nm > limit - 4 * H_STENCIL_NM
-        f[beyond] = force(shape, params, r_nm, **kwargs)[beyond]
-    return f
-
-
-def forces_columns(result: ForceBalance) -> dict[str, np.ndarray]:
-    """The docs/model.md §10 columns of forces.csv on the balance's r grid."""
-    return {"r_nm": result.r_nm, "f_A_mpa": result.f_A_mpa, "f_W_mpa": result.f_W_mpa,
-            "f_M_mpa": result.f_M_mpa, "f_CGP_mpa": result.f_CGP_mpa,
-            "P0_mpa": np.full_like(result.r_nm, result.P0_mpa)}
-
-
-def write_columns_csv(columns: dict[str, np.ndarray], path: str | Path) -> Path:
-    """A CSV of equal-length numeric columns, header = their names (NaN written as nan)."""
-    path = Path(path)
-    np.savetxt(path, np.column_stack(list(columns.values())), delimiter=",", fmt="%.10g",
-               comments="", header=",".join(columns))
-    return path
-
-
-def write_forces_csv(result: ForceBalance, path: str | Path) -> Path:
-    """forces.csv with the docs/model.md §10 columns."""
-    return write_columns_csv(forces_columns(result), path)

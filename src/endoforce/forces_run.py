@@ -1,5 +1,5 @@
-"""The result of the forces stage, ``endoforce forces`` (docs/model.md §2-§6 and §12):
-the §6 balance of a graph, or the any-depth balance of §12, and the files they write."""
+"""The result of the forces stage, ``endoforce forces`` (docs/model.md §2-§6 and §12): the one
+balance, where its membrane came from, and the files it writes."""
 
 from __future__ import annotations
 
@@ -8,76 +8,81 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from endoforce.background import Job, Worker, background, draw_now, job
-from endoforce.balance import ForceBalance, forces_columns, write_columns_csv
 from endoforce.membrane import coat_variants
 from endoforce.profile import PSI_FIT_MAX_NM, MeanProfile, psi_polynomial_shape
 from endoforce.results import Progress, Status, quiet, worst_status, write_with_summary
 
 if TYPE_CHECKING:
-    from endoforce.meridian.stage import MeridianRun
-
-#: Keys of the any-depth balance that a graph's summary.json gains (docs/model.md §10, §12.7).
-ANY_DEPTH_KEYS = ("depth_nm", "neck_radius_nm", "F_axial_pN", "F_axial_res_pN",
-                  "force_direction", "coat", "coat_along")
-#: forces.csv columns that a graph's file gains from the any-depth balance on the same grid.
-ANY_DEPTH_COLUMNS = ("s_nm", "z_nm", "psi_rad", "f_A_n_mpa", "f_A_z_mpa", "f_A_t_mpa",
-                     "lambda_pn_per_nm", "F_mem_pN")
+    from endoforce.balance import ForceBalance
+    from endoforce.meridian.ingest import MeanMeridian
+    from endoforce.meridian.stage import Bands
 
 
 @dataclass(frozen=True)
 class ForcesRun:
-    """The forces stage of a command: the balance, where its profile came from, its figures.
+    """The forces stage of a command: the balance, where its membrane came from, its figures.
 
-    A graph profile with the paper's options (flat coat, normal force, a wall) has the §6
-    ``balance`` and, on the same grid, the any-depth balance of §12 in ``any_depth`` (its extra
-    columns and numbers). Any other membrane (one that folds back, ``--wall none``, the full
-    coat, the axial direction) has ``balance = None`` and only ``any_depth``.
-    ``spring`` is the spring-bed balance on the same profile, drawn next to the continuum
-    wall's f_A in forces.png (None when the wall is the spring bed or figures are off).
+    ``balance`` is the one balance of docs/model.md §6 and §12 (a graph's or any meridian's).
+    The membrane came from the Gaussian of the parameters, from the Gaussian fit of traced
+    halves (``mean_profile``, docs/model.md §2) or from the arc-length spline of traced halves
+    of any depth (``meridian_fit``, §12.1). ``bands`` are the bootstrap bands over the halves.
+    ``spring`` is the spring-bed balance on the same graph, drawn next to the continuum wall's
+    f_A in forces.png (None when the wall is the spring bed or figures are off).
     """
 
-    balance: ForceBalance | None
+    balance: ForceBalance
     mean_profile: MeanProfile | None = None
+    meridian_fit: MeanMeridian | None = None
+    bands: Bands | None = None
     profile_files: tuple[str, ...] = ()
     selection: str | None = None
     fm_from: str = "gaussian"
     poly_fit_max_nm: float = PSI_FIT_MAX_NM
     spring: ForceBalance | None = None
     elapsed_s: float = 0.0
-    any_depth: MeridianRun | None = None
+
+    @property
+    def is_graph(self) -> bool:
+        """True when the membrane is a graph w(r) (the paper's figures apply)."""
+        return self.balance.shape is not None
 
     @property
     def status(self) -> Status:
-        """The balance's status, or stopped when the profile fit hit a bound."""
-        parts = [] if self.balance is None else [self.balance.status]
-        if self.any_depth is not None:
-            parts.append(self.any_depth.status)
-        if self.mean_profile is not None:
-            parts.append(self.mean_profile.status)
+        """Worst of the balance, the profile fit and (stopped) any failed bootstrap draw."""
+        parts = [self.balance.status]
+        for fit in (self.mean_profile, self.meridian_fit):
+            if fit is not None:
+                parts.append(fit.status)
+        if self.bands is not None and self.bands.n_failed:
+            parts.append(Status.STOPPED)
         return worst_status(*parts)
 
     def summary(self) -> dict[str, Any]:
         """summary.json of ``endoforce forces`` (docs/model.md §10)."""
-        if self.balance is None:
-            out = self.any_depth.summary()
-        else:
-            out = self.balance.summary()
-            if self.any_depth is not None:
-                extra = self.any_depth.summary()
-                out.update({k: extra[k] for k in ANY_DEPTH_KEYS})
-                out.update({k: v for k, v in extra.items() if k.startswith("bands_")
-                            or k.endswith("_band_pN")})
+        out = self.balance.summary()
         out["forces_status"] = str(self.status)
         out["forces_elapsed_s"] = self.elapsed_s
         out["f_M_from"] = self.fm_from
-        if self.mean_profile is not None:
+        if self.profile_files:
             out["profiles"] = list(self.profile_files)
             out["selection"] = self.selection or "all"
-            out["halves_used"] = len(self.mean_profile.halves)
-            out["skipped_contours"] = [str(s) for s in self.mean_profile.skipped]
-            out["profile_fit_status"] = str(self.mean_profile.status)
-        elif self.profile_files:
-            out["selection"] = self.selection or "all"
+        if self.mean_profile is not None:
+            mean = self.mean_profile
+            out.update(profile_fit="gaussian", halves_used=len(mean.halves),
+                       skipped_contours=[str(s) for s in mean.skipped],
+                       profile_fit_status=str(mean.status),
+                       profile_fit_rms_nm=mean.fit_rms_nm)
+        if self.meridian_fit is not None:
+            fit = self.meridian_fit.summary()
+            out.update(profile_fit="spline", halves_used=fit["n_halves"],
+                       skipped_contours=[str(s) for s in self.meridian_fit.skipped],
+                       profile_fit_status=fit["status"],
+                       profile_fit_rms_nm=fit["rms_residual_nm"],
+                       profile_fit_smoothing_nm2=fit["smoothing_nm2"],
+                       profile_s_end_nm=fit["s_end_nm"])
+        if self.bands is not None:
+            out.update(self.bands.summary())
+        out["params"] = out.pop("params")  # last, as before
         return out
 
     def write(self, out_dir: str | Path, *, figures: bool = True, vtk: bool = False,
@@ -89,15 +94,8 @@ class ForcesRun:
                                       progress=progress, worker=worker)
 
     def columns(self) -> dict[str, Any]:
-        """forces.csv's columns (docs/model.md §10): the §6 ones on a graph's r grid with the
-        any-depth ones added, or the any-depth ones along s."""
-        if self.balance is None:
-            return self.any_depth.balance.columns()
-        cols = forces_columns(self.balance)
-        if self.any_depth is not None:
-            deep = self.any_depth.balance.columns()
-            cols.update({k: deep[k] for k in ANY_DEPTH_COLUMNS})
-        return cols
+        """forces.csv's columns (docs/model.md §10)."""
+        return self.balance.columns()
 
     def write_files(self, out_dir: str | Path, *, figures: bool = True, vtk: bool = False,
                     progress: Progress = quiet, worker: Worker | None = None) -> list[Path]:
@@ -108,7 +106,7 @@ class ForcesRun:
         (:meth:`write_vtk`)."""
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
-        paths = [write_columns_csv(self.columns(), out / "forces.csv")]
+        paths = [write_forces_csv(self.balance, out / "forces.csv")]
         if figures:
             paths += draw_now(self.figure_jobs(out), worker)
         if vtk:
@@ -119,9 +117,9 @@ class ForcesRun:
         """The stage's figures as drawing jobs (matplotlib is imported only to draw them, and
         the drawing process needs no scipy: the curves that take it are computed here)."""
         plots, deep = "endoforce.plots", "endoforce.meridian.figures"
+        b = self.balance
         jobs = []
-        if self.balance is not None:
-            b = self.balance
+        if self.is_graph:
             others = [("$f_A$ spring bed", self.spring)] if self.spring is not None else []
             # The curves that take scipy are computed here, so the drawing process need not
             # import it (docs/architecture.md, "Drawing without scipy"). In this order two
@@ -134,14 +132,12 @@ class ForcesRun:
                      job(f"{plots}:profile_figure", b.shape, self.mean_profile,
                          self.poly_fit_max_nm, psi, path=out / "profile.png")]
         else:
-            if self.any_depth.mean is not None:
-                jobs.append(job(f"{deep}:meridian_fit_figure", self.any_depth.mean,
+            if self.meridian_fit is not None:
+                jobs.append(job(f"{deep}:meridian_fit_figure", self.meridian_fit,
                                 path=out / "meridian_profile.png"))
-            jobs.append(job(f"{deep}:forces_along_s_figure", self.any_depth.balance,
+            jobs.append(job(f"{deep}:forces_along_s_figure", b,
                             path=out / "forces_along_s.png"))
-        if self.any_depth is not None:
-            jobs.append(job(f"{deep}:membrane_force_figure", self.any_depth.balance,
-                            path=out / "membrane_force.png"))
+        jobs.append(job(f"{deep}:membrane_force_figure", b, path=out / "membrane_force.png"))
         # the figures of a graph and membrane_force.png have fixed margins (one draw each,
         # endoforce.plots.fixed_margins); the other any-depth ones are saved to a tight box,
         # which takes in every label without a layout engine
@@ -153,13 +149,14 @@ class ForcesRun:
         """wall_membrane.vtu and wall_cell_wall.vtu: displacement and stress of both bodies of
         the continuum wall at the balanced state (docs/model.md §10, "ParaView export"); the
         spring bed has no finite-element fields, so nothing is written for it, and neither on
-        the any-depth path (the wall there is solved on the membrane's envelope)."""
-        if self.balance is None:
+        any other meridian (the wall there is solved on the membrane's envelope)."""
+        if not self.is_graph:
             progress("vtk: the wall's .vtu files are written for graph profiles only")
             return []
         wall = self.balance.wall
-        if wall.model != "continuum":
-            progress(f"vtk: the {wall.model} wall has no finite-element fields; no wall .vtu")
+        if wall is None or wall.model != "continuum":
+            name = "no" if wall is None else f"the {wall.model}"
+            progress(f"vtk: {name} wall has no finite-element fields; no wall .vtu")
             return []
         from endoforce.wall.vtk import write_wall_vtk
 
@@ -167,3 +164,18 @@ class ForcesRun:
         progress(f"vtk: {', '.join(p.name for p in paths)}; recovered wall sigma_zz on the "
                  f"contact face carries the turgor force to {check.face_force_rel:.1e}")
         return paths
+
+
+def write_columns_csv(columns: dict[str, Any], path: str | Path) -> Path:
+    """A CSV of equal-length numeric columns, header = their names (NaN written as nan)."""
+    import numpy as np
+
+    path = Path(path)
+    np.savetxt(path, np.column_stack(list(columns.values())), delimiter=",", fmt="%.10g",
+               comments="", header=",".join(columns))
+    return path
+
+
+def write_forces_csv(balance: ForceBalance, path: str | Path) -> Path:
+    """forces.csv of a balance, with the docs/model.md §10 columns."""
+    return write_columns_csv(balance.columns(), path)

@@ -157,8 +157,23 @@ class PsiPolynomialShape:
             out[inside] = np.interp(r[inside], r_tab, w_tab)
         elif order == 1:
             out[inside] = np.tan(psi)
-        elif order == 2:
-            out[inside] = self.poly.psi(s, 1) / np.cos(psi) ** 3
+        elif order in (2, 3, 4):
+            out[inside] = _graph_derivative(order, psi, *(self.poly.psi(s, k) for k in (1, 2, 3)))
         else:
-            raise ValueError("PsiPolynomialShape provides derivatives of order 0..2")
+            raise ValueError("PsiPolynomialShape provides derivatives of order 0..4")
         return out
+
+
+def _graph_derivative(order: int, psi: np.ndarray, psi_s: np.ndarray, psi_ss: np.ndarray,
+                      psi_sss: np.ndarray) -> np.ndarray:
+    """The r-derivative of order 2, 3 or 4 of the graph w(r) whose tangent angle is psi(s), by
+    the chain rule d/dr = sec(psi) d/ds from w_r = tan psi (primes are d/ds):
+    w_rr = psi' sec^3, w_rrr = sec^4 (psi'' + 3 psi'^2 tan),
+    w_rrrr = sec^5 [psi''' + 10 psi' psi'' tan + psi'^3 (12 tan^2 + 3 sec^2)]."""
+    sec, tan = 1.0 / np.cos(psi), np.tan(psi)
+    if order == 2:
+        return psi_s * sec**3
+    if order == 3:
+        return sec**4 * (psi_ss + 3.0 * psi_s**2 * tan)
+    return sec**5 * (psi_sss + 10.0 * psi_s * psi_ss * tan
+                     + psi_s**3 * (12.0 * tan**2 + 3.0 * sec**2))

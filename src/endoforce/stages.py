@@ -19,8 +19,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from endoforce.background import figures_beside
-from endoforce.balance import compute_forces, forces_grid, write_forces_csv
-from endoforce.forces_run import ForcesRun
+from endoforce.balance import compute_forces, forces_grid
+from endoforce.forces_run import ForcesRun, write_forces_csv
 from endoforce.params import Params
 from endoforce.profile import PSI_FIT_MAX_NM
 from endoforce.results import Progress, Status, quiet, worst_status, write_with_summary
@@ -106,8 +106,8 @@ def forces(params: Params | None = None, *, profiles: Sequence[str | Path] | Non
     if bands and not profiles:
         raise ValueError("bands need traced profiles (--profiles): the bootstrap resamples "
                          "their halves")
-    deep = dict(wall=wall, coat=coat, direction=force_direction, coat_along=coat_along,
-                wall_options=wall_options)
+    model = dict(wall=wall, coat=coat, direction=force_direction, coat_along=coat_along,
+                 membrane_form=membrane_form, wall_options=wall_options)
     paper_stage = (coat, force_direction, coat_along) == ("flat", "normal", "arc") \
         and wall != "none"
     with _naming(profiles):  # errors about traced files name them
@@ -119,9 +119,10 @@ def forces(params: Params | None = None, *, profiles: Sequence[str | Path] | Non
             from endoforce.meridian.stage import meridian_forces
 
             run = meridian_forces(params, profiles, selection=selection, voxel_nm=voxel_nm,
-                                  bands=bands, seed=seed, progress=progress, **deep)
-            result = ForcesRun(balance=None, profile_files=tuple(str(p) for p in profiles),
-                               selection=selection, fm_from="spline", any_depth=run,
+                                  bands=bands, seed=seed, progress=progress, **model)
+            result = ForcesRun(balance=run.balance, meridian_fit=run.mean, bands=run.bands,
+                               profile_files=tuple(str(p) for p in profiles),
+                               selection=selection, fm_from="spline",
                                elapsed_s=time.perf_counter() - t0)
             if out_dir is not None:
                 result.write(out_dir, figures=figures, vtk=vtk, progress=progress)
@@ -134,31 +135,54 @@ def forces(params: Params | None = None, *, profiles: Sequence[str | Path] | Non
             progress(f"mean profile: A = {mean.A_nm:.3f} nm, beta = {mean.beta_per_nm2:.4e} nm^-2 "
                      f"({len(mean.halves)} halves, fit rms {mean.fit_rms_nm:.3f} nm, "
                      f"fit {mean.status})")
-        balance = spring = None
         shape, membrane_shape = _graph_shapes(params, mean, fm_from, poly_fit_max_nm)
-        if paper_stage:
-            progress(f"forces: {wall} wall, f_M form {membrane_form}, f_M from {fm_from}")
-            balance = compute_forces(params, shape=shape, wall=wall,
-                                     membrane_form=membrane_form,
-                                     membrane_shape=membrane_shape, wall_options=wall_options)
-            progress(f"F_A = {balance.F_A_pN:.0f} pN, R_W = {balance.R_W_nm:.2f} nm, net "
-                     f"residual {balance.net_force_residual:.2e}, delta "
-                     f"{balance.delta_nm:.3f} nm")
-            if figures and spring_comparison and wall == "continuum":
-                spring = compute_forces(params, shape=shape, wall="spring",
-                                        membrane_form=membrane_form,
-                                        membrane_shape=membrane_shape)
-        any_depth = None
-        if not paper_stage or (fm_from == "gaussian" and membrane_form == "full"):
-            any_depth = _graph_any_depth(params, shape, balance, pset, bands, seed, deep,
-                                         progress)
-    result = ForcesRun(balance=balance, mean_profile=mean,
+        progress(f"forces: {wall} wall, {coat} coat, {force_direction} force, f_M form "
+                 f"{membrane_form}, f_M from {fm_from}")
+        balance = compute_forces(params, shape=shape, membrane_shape=membrane_shape,
+                                 require_width=paper_stage, **_graph_options(model))
+        progress(f"F_A = {balance.F_A_pN:.0f} pN, R_W = {balance.R_W_nm:.2f} nm, net "
+                 f"residual {balance.net_force_residual:.2e}, delta {balance.delta_nm:.3f} nm, "
+                 f"F_axial = {balance.F_axial_pN:.1f} pN")
+        spring = None
+        if figures and spring_comparison and wall == "continuum":
+            spring = compute_forces(params, shape=shape, membrane_shape=membrane_shape,
+                                    require_width=False,
+                                    **_graph_options({**model, "wall": "spring",
+                                                      "wall_options": None}))
+        band = _graph_bands(params, pset, bands, seed, model, progress) if bands else None
+    result = ForcesRun(balance=balance, mean_profile=mean, bands=band,
                        profile_files=tuple(str(p) for p in profiles or ()),
                        selection=selection, fm_from=fm_from, poly_fit_max_nm=poly_fit_max_nm,
-                       spring=spring, any_depth=any_depth, elapsed_s=time.perf_counter() - t0)
+                       spring=spring, elapsed_s=time.perf_counter() - t0)
     if out_dir is not None:
         result.write(out_dir, figures=figures, vtk=vtk, progress=progress)
     return result
+
+
+def _graph_options(model: dict[str, Any]) -> dict[str, Any]:
+    """The model options as :func:`endoforce.balance.compute_forces` names them."""
+    return {"wall": model["wall"], "coat": model["coat"], "direction": model["direction"],
+            "coat_along": model["coat_along"], "membrane_form": model["membrane_form"],
+            "wall_options": model["wall_options"]}
+
+
+def _graph_bands(params: Params, pset: Any, bands: int, seed: int, model: dict[str, Any],
+                 progress: Progress) -> Any:
+    """Bootstrap bands over the halves of ``pset``: each draw's Gaussian fit, balanced with
+    the same options (its wall solved again)."""
+    from endoforce.meridian.stage import bootstrap_bands
+    from endoforce.shape import GaussianShape
+
+    progress(f"bands: {bands} bootstrap draws over {len(pset.halves)} halves")
+
+    def draw(idx):
+        fit = pset.mean(idx)
+        d = compute_forces(params, shape=GaussianShape(fit.A_nm, fit.beta_per_nm2),
+                           require_width=False, **_graph_options(model))
+        return {"F_A_pN": d.F_A_pN, "F_axial_pN": d.F_axial_pN,
+                "F_axial_res_pN": d.F_axial_res_pN}
+
+    return bootstrap_bands(len(pset.halves), draw, bands, seed)
 
 
 def _graph_profiles(profiles: Sequence[str | Path], voxel_nm: float | None,
@@ -209,39 +233,6 @@ def _graph_shapes(params: Params, mean: Any, fm_from: str, poly_fit_max_nm: floa
     membrane_shape = (psi_polynomial_shape(shape, mean, poly_fit_max_nm)
                       if fm_from == "polynomial" else None)
     return shape, membrane_shape
-
-
-def _graph_any_depth(params: Params, shape: Any, balance: Any, pset: Any, bands: int,
-                     seed: int, deep: dict[str, Any], progress: Progress) -> Any:
-    """The any-depth balance (docs/model.md §12) of a Gaussian graph on the forces grid,
-    reusing the §6 balance's wall, with bootstrap bands over the halves of ``pset``."""
-    from endoforce.meridian import Meridian
-    from endoforce.meridian.balance import meridian_balance
-    from endoforce.meridian.stage import MeridianRun, bootstrap_bands
-    from endoforce.shape import GaussianShape
-
-    t0 = time.perf_counter()
-    grid = forces_grid(params.R_A)
-    meridian = Meridian.from_graph(shape, grid)
-    b = meridian_balance(meridian, params, wall_result=None if balance is None else balance.wall,
-                         height=shape, **deep)
-    if balance is None:
-        progress(f"forces ({deep['coat']} coat, {deep['direction']} force, wall "
-                 f"{deep['wall']}): F_A = {b.F_A_pN:.0f} pN, R_W = {b.R_W_nm:.2f} nm, "
-                 f"F_axial = {b.F_axial_pN:.1f} pN")
-    band = None
-    if bands:
-        progress(f"bands: {bands} bootstrap draws over {len(pset.halves)} halves")
-
-        def draw(idx):
-            fit = pset.mean(idx)
-            g = GaussianShape(fit.A_nm, fit.beta_per_nm2)
-            d = meridian_balance(Meridian.from_graph(g, grid), params, height=g, **deep)
-            return {"F_A_pN": d.F_A_pN, "F_axial_pN": d.F_axial_pN,
-                    "F_axial_res_pN": d.F_axial_res_pN}
-
-        band = bootstrap_bands(len(pset.halves), draw, bands, seed)
-    return MeridianRun(balance=b, bands=band, elapsed_s=time.perf_counter() - t0)
 
 
 # --------------------------------------------------------------------------- growth stage

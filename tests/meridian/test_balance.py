@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from endoforce.balance import compute_forces, forces_grid
+from endoforce.balance import compute_forces, forces_grid, solve_balance
+from endoforce.envelope import upper_envelope, wall_on_meridian
 from endoforce.meridian import Meridian
-from endoforce.meridian.balance import meridian_balance, upper_envelope, wall_on_meridian
 from endoforce.params import Params
 from endoforce.shape import GaussianShape
 
@@ -25,7 +25,7 @@ def test_baseline_dimple_through_the_meridian_path_equals_section_6(baseline):
     """F_A within 1 % and R_W within 0.2 nm is the requirement; the two paths evaluate the
     same equations on the same grid, so they agree to 1e-6 relative and 1e-6 nm."""
     params, graph, meridian = baseline
-    b = meridian_balance(meridian, params, wall="spring")
+    b = solve_balance(meridian, params, wall="spring")
     assert b.F_A_pN == pytest.approx(graph.F_A_pN, rel=1e-6)
     assert b.R_W_nm == pytest.approx(graph.R_W_nm, abs=1e-6)
     assert b.peak_pull_mpa == pytest.approx(graph.peak_pull_mpa, rel=1e-6)
@@ -38,7 +38,7 @@ def test_the_wall_carries_the_turgor_so_the_net_axial_actin_force_is_small(basel
     """Eq. 13: the wall balances P0 over the disk, so int f_A . e_z dA is the membrane's
     resultant at R_A, a few pN against F_A ~ 2300 pN (below 1e-3 of F_A)."""
     params, _, meridian = baseline
-    b = meridian_balance(meridian, params, wall="spring")
+    b = solve_balance(meridian, params, wall="spring")
     assert abs(b.F_axial_pN) < 1e-3 * b.F_A_pN
 
 
@@ -46,7 +46,7 @@ def test_without_a_wall_the_actin_holds_the_whole_turgor(baseline):
     """--wall none: nothing else takes P0 pi R_A^2 (15.7 nN at the baseline); the membrane's
     resultant at the edge is a few pN, so F_axial = -P0 pi R^2 within 0.1 %."""
     params, _, meridian = baseline
-    b = meridian_balance(meridian, params, wall="none")
+    b = solve_balance(meridian, params, wall="none")
     turgor = params.P0 * np.pi * meridian.r_nm[-1] ** 2
     assert b.F_axial_pN == pytest.approx(-turgor, rel=1e-3)
     assert b.wall is None and np.all(b.f_W_mpa == 0)
@@ -57,8 +57,8 @@ def test_full_coat_doubles_the_central_pull_but_barely_moves_F_A(baseline):
     peak pull more than doubles (measured 0.57 -> 1.43 MPa), F_A moves by under 3 % and R_W
     by under 2 nm."""
     params, _, meridian = baseline
-    flat = meridian_balance(meridian, params, wall="spring")
-    full = meridian_balance(meridian, params, wall="spring", coat="full")
+    flat = solve_balance(meridian, params, wall="spring")
+    full = solve_balance(meridian, params, wall="spring", coat="full")
     assert full.peak_pull_mpa > 2.0 * flat.peak_pull_mpa
     assert full.F_A_pN == pytest.approx(flat.F_A_pN, rel=0.03)
     assert abs(full.R_W_nm - flat.R_W_nm) < 2.0
@@ -68,8 +68,8 @@ def test_axial_and_normal_directions_agree_on_the_shallow_dimple(baseline):
     """The paper's axial assumption and the normal one differ pointwise by O(slope^2) but give
     the same F_A within 0.1 % and R_W within 0.1 nm on the baseline dimple."""
     params, _, meridian = baseline
-    normal = meridian_balance(meridian, params, wall="spring")
-    axial = meridian_balance(meridian, params, wall="spring", direction="axial")
+    normal = solve_balance(meridian, params, wall="spring")
+    axial = solve_balance(meridian, params, wall="spring", direction="axial")
     assert axial.F_A_pN == pytest.approx(normal.F_A_pN, rel=1e-3)
     assert abs(axial.R_W_nm - normal.R_W_nm) < 0.1
 

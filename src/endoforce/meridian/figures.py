@@ -16,14 +16,14 @@ from matplotlib.collections import LineCollection
 from matplotlib.colors import TwoSlopeNorm
 from matplotlib.figure import Figure
 
-from endoforce.meridian.balance import MeridianBalance
+from endoforce.balance import ForceBalance
 from endoforce.plots import fixed_margins
 
 #: Arrows drawn along each half of the membrane picture.
 N_ARROWS = 24
 
 
-def _force_vectors(b: MeridianBalance) -> tuple[np.ndarray, np.ndarray]:
+def _force_vectors(b: ForceBalance) -> tuple[np.ndarray, np.ndarray]:
     """(r, z) components of the actin force density at each point, MPa."""
     m, st = b.meridian, b.state
     n_r, n_z = -np.sin(m.psi), np.cos(m.psi)
@@ -31,7 +31,7 @@ def _force_vectors(b: MeridianBalance) -> tuple[np.ndarray, np.ndarray]:
     return st.f_A_n_mpa * n_r + st.f_A_t_mpa * t_r, st.f_A_n_mpa * n_z + st.f_A_t_mpa * t_z
 
 
-def membrane_force_figure(b: MeridianBalance, title: str | None = None) -> Figure:
+def membrane_force_figure(b: ForceBalance, title: str | None = None) -> Figure:
     """The membrane's meridian, mirrored about the axis, coloured by the actin force's axial
     component f_A . e_z (blue: pulling into the cell), with arrows of the force vector."""
     m = b.meridian
@@ -82,7 +82,7 @@ def meridian_fit_figure(mean: Any) -> Figure:
     return fig
 
 
-def forces_along_s_figure(b: MeridianBalance) -> Figure:
+def forces_along_s_figure(b: ForceBalance) -> Figure:
     """Along s: the actin force (normal and axial components), the parts of the balance
     (membrane, coat, wall, turgor) and the tension lambda(s)."""
     m, st = b.meridian, b.state

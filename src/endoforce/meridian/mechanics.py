@@ -16,7 +16,7 @@ f = f_A + f_W. On a graph with the bare membrane, N = -f_M of docs/model.md §3 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 import numpy as np
@@ -31,6 +31,8 @@ CoatAlong = Literal["arc", "area"]
 COAT_MODELS = ("none", "flat", "full")
 FORCE_DIRECTIONS = ("normal", "axial")
 COAT_ALONG = ("arc", "area")
+#: The bare membrane's operator (docs/model.md §3): the full first variation or the paper's eq. 2.
+MEMBRANE_OPERATORS = ("full", "paper")
 
 #: The axial direction divides by cos psi (docs/model.md §12.4): below this |cos psi| (about
 #: 87 degrees from the flat) the meridian is refused for ``direction="axial"``.
@@ -176,6 +178,12 @@ def _bending(meridian: Meridian, kappa, kappa_s, kappa_ss, C, C_s, C_ss) -> _Ben
     return _Bending(N0, M, M_s, W, g)
 
 
+def _none(meridian: Meridian) -> _Bending:
+    """No membrane: every part of the operator 0."""
+    zeros = np.zeros_like(meridian.s_nm)
+    return _Bending(zeros, zeros, zeros, zeros, zeros)
+
+
 def _bare(meridian: Meridian, params: Params) -> _Bending:
     zeros = np.zeros_like(meridian.s_nm)
     return _bending(meridian, params.kappa_B + zeros, zeros, zeros, zeros, zeros, zeros)
@@ -314,7 +322,8 @@ def _check_options(coat: str, direction: str, along: str) -> None:
 
 def solve_membrane(meridian: Meridian, params: Params, f_W_mpa: np.ndarray | None = None, *,
                    coat: CoatModel = "flat", direction: ForceDirection = "normal",
-                   along: CoatAlong = "arc") -> MembraneState:
+                   along: CoatAlong = "arc", form: str = "full",
+                   membrane: bool = True) -> MembraneState:
     """The actin force that holds ``meridian`` in balance, with lambda and F_mem
     (docs/model.md §12.3–§12.5).
 
@@ -328,6 +337,12 @@ def solve_membrane(meridian: Meridian, params: Params, f_W_mpa: np.ndarray | Non
     direction : ``"normal"`` (f_A = f_n n, f_n = N - P0 - f_W) or ``"axial"`` (f_A = f_z e_z,
         f_z = (N - P0 - f_W)/cos psi; refused where |cos psi| < AXIAL_MIN_COS).
     along : the coat's coordinate, ``"arc"`` or ``"area"`` (§12.2).
+    form : the bare membrane's operator: ``"full"`` (the first variation of the Helfrich
+        energy) or ``"paper"`` (the paper's eq. 2, which lacks the full form's -2 kappa_B H K:
+        docs/model.md §3); the paper's form is not an energy's, so its F_mem carries that term
+        as an external normal pressure, like the flat coat's (Notes).
+    membrane : False leaves the bare membrane out (f_M = 0: no bending, no tension), as the
+        paper's spring-bed figures do (docs/model.md §5); normal direction only.
 
     Returns
     -------
@@ -342,14 +357,29 @@ def solve_membrane(meridian: Meridian, params: Params, f_W_mpa: np.ndarray | Non
     for it too.
     """
     _check_options(coat, direction, along)
+    if form not in MEMBRANE_OPERATORS:
+        raise ValueError(f"form={form!r} is not one of {', '.join(MEMBRANE_OPERATORS)}")
+    if form == "paper" and coat == "full":
+        raise ValueError("form='paper' (the paper's eq. 2) has no full-coat form; use coat="
+                         "'flat' or form='full'")
+    if not membrane and (direction != "normal" or coat == "full"):
+        raise ValueError("membrane=False (f_M left out) is defined for direction='normal' and "
+                         "the flat coat or none only")
     s = meridian.s_nm
     f_W = np.zeros_like(s) if f_W_mpa is None else np.asarray(f_W_mpa, dtype=float)
     if f_W.shape != s.shape:
         raise ValueError(f"f_W_mpa has shape {f_W.shape}, the meridian's grid {s.shape}")
     if direction == "axial":
         check_axial(meridian)
-    bare = _bare(meridian, params)
+    bare = _bare(meridian, params) if membrane else _none(meridian)
     extra_F = np.zeros_like(s)
+    if form == "paper":
+        # eq. 2 = the full operator + 2 kappa_B H K (docs/model.md §3), held as an external
+        # normal pressure in the resultant
+        paper_term = 2.0 * bare.M * meridian.K_per_nm2
+        bare = replace(bare, N0=bare.N0 + paper_term)
+        extra_F = -_cumulative(paper_term * np.cos(meridian.psi) * 2.0 * np.pi * meridian.r_nm,
+                               s)
     if coat == "full":
         b = _full(coat_fields(meridian, params, along), meridian)
         N0 = b.N0
@@ -357,10 +387,12 @@ def solve_membrane(meridian: Meridian, params: Params, f_W_mpa: np.ndarray | Non
         b = bare
         _, phi_s, phi_ss = coat_fields(meridian, params, along).coat_moment
         N0 = bare.N0 - surface_laplacian(meridian, phi_s, phi_ss)
-        extra_F = _flat_coat_resultant(meridian, phi_s)
+        extra_F = extra_F + _flat_coat_resultant(meridian, phi_s)
     else:
         b, N0 = bare, bare.N0
-    if direction == "axial":
+    if not membrane:
+        lam = np.zeros_like(s)
+    elif direction == "axial":
         lam = _tension_axial(meridian, params, N0, b.g, f_W)
     else:
         lam = _tension_normal(meridian, params, b.g)

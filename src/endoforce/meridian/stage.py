@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from endoforce.meridian.balance import MeridianBalance, meridian_balance
+from endoforce.balance import ForceBalance, solve_balance
 from endoforce.params import Params
 from endoforce.results import Progress, Status, quiet, worst_status
 from endoforce.tracings import ProfileError, TracedProfile
@@ -85,7 +85,7 @@ def bootstrap_bands(n_halves: int, draw: Callable[[np.ndarray], dict[str, float]
 class MeridianRun:
     """The any-depth forces of one site: the balance, its mean meridian, the bands."""
 
-    balance: MeridianBalance
+    balance: ForceBalance
     mean: MeanMeridian | None = None
     bands: Bands | None = None
     sources: tuple[str, ...] = ()
@@ -139,7 +139,8 @@ def meridian_forces(params: Params | None,
                     profiles: Sequence[str | Path | TracedProfile] | MeridianSet, *,
                     selection: str | None = None, voxel_nm: float | None = None,
                     wall: str = "continuum", coat: str = "flat", direction: str = "normal",
-                    coat_along: str = "arc", bands: int = 0, seed: int = 0,
+                    coat_along: str = "arc", membrane_form: str = "full", bands: int = 0,
+                    seed: int = 0,
                     smoothing: float | None = None,
                     wall_options: dict[str, Any] | None = None,
                     progress: Progress = quiet) -> MeridianRun:
@@ -150,8 +151,8 @@ def meridian_forces(params: Params | None,
     params : model parameters (default the baseline).
     profiles : tracing files / in-memory profiles, or a loaded :class:`MeridianSet`.
     selection, voxel_nm : named selection of halves; voxel size of IMOD coordinates, nm.
-    wall, coat, direction, coat_along : the model options of
-        :func:`endoforce.meridian.balance.meridian_balance`.
+    wall, coat, direction, coat_along, membrane_form : the model options of
+        :func:`endoforce.balance.solve_balance`.
     bands : bootstrap draws over the halves for the 5-95 % bands (0: none).
     seed : seed of the bootstrap draws.
     smoothing : fixed smoothing weight of the meridian fit, nm^2 (default chosen by GCV).
@@ -171,8 +172,8 @@ def meridian_forces(params: Params | None,
              f"arc length {m.s_nm[-1]:.1f} nm, fit rms {mean.rms_residual_nm:.3f} nm "
              f"({mean.smoothing_criterion} smoothing {mean.smoothing:.3g} nm^2, {mean.status})")
     options = dict(wall=wall, coat=coat, direction=direction, coat_along=coat_along,
-                   wall_options=wall_options)
-    balance = meridian_balance(m, params, **options)
+                   membrane_form=membrane_form, wall_options=wall_options)
+    balance = solve_balance(m, params, **options)
     progress(f"F_A = {balance.F_A_pN:.1f} pN, R_W = {balance.R_W_nm:.2f} nm, F_axial = "
              f"{balance.F_axial_pN:.1f} pN (resultant {balance.F_axial_res_pN:.1f} pN)")
     band = None
@@ -180,7 +181,7 @@ def meridian_forces(params: Params | None,
         progress(f"bands: {bands} bootstrap draws over {len(halves.halves)} halves")
 
         def draw(idx: np.ndarray) -> dict[str, float]:
-            b = meridian_balance(halves.mean(idx, smoothing=mean.smoothing).meridian, params,
+            b = solve_balance(halves.mean(idx, smoothing=mean.smoothing).meridian, params,
                                  **options)
             return {"F_A_pN": b.F_A_pN, "F_axial_pN": b.F_axial_pN,
                     "F_axial_res_pN": b.F_axial_res_pN}
