@@ -26,8 +26,8 @@ from endoforce.params import Params
 from endoforce.results import Status
 from endoforce.wall.base import WallResult
 
-__all__ = ["WALL_MODELS", "ForceBalance", "compute_forces", "first_pull_to_push_crossing", "forces_grid",
-           "pull_to_push_crossing", "solve_balance", "solve_wall"]
+__all__ = ["WALL_MODELS", "ForceBalance", "compute_forces", "first_pull_to_push_crossing",
+           "forces_grid", "pull_to_push_crossing", "solve_balance", "solve_wall"]
 
 #: Default spacing of the forces grid, nm. R_W is interpolated between grid points, and the
 #: profile varies on ~20 nm, so 0.1 nm resolves every force to well below 1e-3 relative.

@@ -280,6 +280,7 @@ def test_growth_stage_grows_the_tanh_profile_to_the_required_peak_pull(tmp_path,
 
 def test_forces_options_reach_compute_forces(tmp_path, monkeypatch):
     import endoforce.balance as balance
+    from endoforce.wall.spring import solve_spring_wall
 
     seen = []
     real = balance.compute_forces
@@ -293,7 +294,7 @@ def test_forces_options_reach_compute_forces(tmp_path, monkeypatch):
             "forces": {"include_coat": False, "h_contact_nm": 0.5, "order": 3},
             "vary": {"wall": ["continuum", "spring"]}}
     monkeypatch.setattr(balance, "solve_wall", lambda model, shape, params, r_nm, options:
-                        balance.solve_spring_wall(shape, params, r_nm))
+                        solve_spring_wall(shape, params, r_nm))
     res = run_study(spec, tmp_path / "out", scheduler="synchronous", progress=False)
     assert res.n_ok == 2, res.failures
     assert seen[0] == {"wall": "continuum", "include_coat": False,

@@ -5,7 +5,6 @@ tubes), and everything computed on it.
 - :mod:`~endoforce.meridian.geometry`: the :class:`Meridian` and its curvatures.
 - :mod:`~endoforce.meridian.ingest`: traced halves by arc length -> the mean meridian.
 - :mod:`~endoforce.meridian.mechanics`: shape-equation forces, tension, the axial stress resultant.
-- :mod:`~endoforce.meridian.balance`: the required actin force along s and its headline numbers.
 - :mod:`~endoforce.meridian.forward`: the forward shape solver (force -> shape).
 """
 
