@@ -124,9 +124,10 @@ def closed_loop_rows(n_bands: int = 20) -> list[dict[str, Any]]:
     meridian_forces -> the recovered total axial force against the imposed one."""
     import tempfile
 
+    from endoforce.coat import Coat
     from endoforce.meridian.continuation import continuation
     from endoforce.meridian.forward import ForwardProblem
-    from endoforce.meridian.loads import ActinLoad, Coat
+    from endoforce.meridian.loads import ActinLoad
     from endoforce.meridian.stage import meridian_forces
     from endoforce.meridian.synthetic import write_synthetic_tracings
 

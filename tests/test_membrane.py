@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from scipy.integrate import trapezoid
 
+from endoforce.choices import COAT_VARIANTS
 from endoforce.membrane import (
     coat_force,
     geometry,
@@ -102,7 +103,7 @@ def test_divergence_part_of_f_M_integrates_to_zero_over_the_membrane(params, r_g
     assert abs(trapezoid(div * dA, r_grid)) < 1e-4 * trapezoid(np.abs(div) * dA, r_grid)
 
 
-@pytest.mark.parametrize("variant", ["tanh", "gaussian", "preferred"])
+@pytest.mark.parametrize("variant", COAT_VARIANTS.names)
 def test_coat_force_integrates_to_zero_over_the_membrane(variant, r_grid):
     params = Params(cgp_variant=variant, Delta_s=20.0)
     shape = GaussianShape(8.8, 2e-3)

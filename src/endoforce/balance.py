@@ -7,14 +7,14 @@ changes from pulling (< 0) to pushing (> 0), interpolated; F_A = |int_0^R_W 2 pi
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
 
-from endoforce.choices import WALL_MODELS
+from endoforce.choices import WALL_MODELS, WALLS
 from endoforce.disk import relative_net_force
 from endoforce.membrane import H_STENCIL_NM, MembraneForm, Shape, coat_force, helfrich_force
 from endoforce.params import Params
@@ -141,17 +141,24 @@ def balance_numbers(r_nm: np.ndarray, f_A_mpa: np.ndarray) -> BalanceNumbers:
                           peak_pull_mpa=float(-np.min(f_A_mpa)))
 
 
+def _continuum_wall(shape: Shape, params: Params, r_nm: np.ndarray, **options) -> WallResult:
+    # imported on use: the finite-element wall (and NGSolve on a cache miss) only when chosen
+    from endoforce.wall.continuum import solve_continuum_wall
+
+    return solve_continuum_wall(shape, params, r_nm, **options)
+
+
+#: The wall solvers of the graph balance, keyed by the graph names of
+#: :data:`endoforce.choices.WALLS` (docs/model.md §5): the one place that maps a name to a model.
+WALL_SOLVERS: dict[str, Callable[..., WallResult]] = {
+    "continuum": _continuum_wall, "spring": solve_spring_wall}
+
+
 def solve_wall(model: WallModel, shape: Shape, params: Params, r_nm: np.ndarray,
                options: dict[str, Any] | None = None) -> WallResult:
     """Dispatch to the chosen wall model (docs/model.md §5)."""
-    options = dict(options or {})
-    if model == "spring":
-        return solve_spring_wall(shape, params, r_nm, **options)
-    if model == "continuum":
-        from endoforce.wall.continuum import solve_continuum_wall
-
-        return solve_continuum_wall(shape, params, r_nm, **options)
-    raise ValueError(f"wall model {model!r} is not one of {', '.join(WALL_MODELS)}")
+    solver = WALL_SOLVERS[WALLS.check(model, WALL_MODELS)]
+    return solver(shape, params, r_nm, **dict(options or {}))
 
 
 def compute_forces(params: Params, *, shape: Shape | None = None,

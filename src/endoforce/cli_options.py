@@ -17,6 +17,7 @@ from endoforce.choices import (
     COATS,
     FORCE_DIRECTIONS,
     FORCES_WALLS,
+    MEMBRANE_FORMS,
     PROFILE_FITS,
     WALL_MODELS,
 )
@@ -78,7 +79,7 @@ SchedulerOpt = Annotated[str | None, typer.Option(
     help="Dask scheduler: an address (tcp://host:8786), 'synchronous' (no Dask), or 'slurm' / "
          "'pbs' (dask-jobqueue, the hpc extra). Default: a local cluster, one worker per "
          "usable core.")]
-MembraneFormChoice = _choices("MembraneFormChoice", "full", "paper")
+MembraneFormChoice = _choices("MembraneFormChoice", *MEMBRANE_FORMS.offered)
 FMSource = _choices("FMSource", "gaussian", "polynomial")
 ProfilesOpt = Annotated[list[Path] | None, typer.Option(
     "--profiles", help="Traced profile file(s): .csv (x_nm,z_nm[,profile_id]), .txt "

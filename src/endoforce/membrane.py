@@ -20,7 +20,9 @@ from typing import Literal, Protocol
 
 import numpy as np
 
-from endoforce.params import CGP_VARIANTS, Params
+from endoforce.choices import COAT_VARIANTS, MEMBRANE_FORMS
+from endoforce.coat import Coat
+from endoforce.params import Params
 
 MembraneForm = Literal["full", "paper", "small_slope"]
 
@@ -141,18 +143,30 @@ def helfrich_force(shape: Shape, params: Params, r_nm: np.ndarray,
     operators on the flat metric (for tests of the limit).
     """
     r = np.asarray(r_nm, dtype=float)
-    kappa, sigma = params.kappa_B, params.sigma
-    if form == "small_slope":
-        return _small_slope_force(shape, r, kappa, sigma, h_nm)
+    return FORMS[MEMBRANE_FORMS.check(form)](shape, params, r, h_nm)
+
+
+def _eq2(shape: Shape, params: Params, r: np.ndarray, h: float
+         ) -> tuple[np.ndarray, np.ndarray]:
+    """The paper's eq. 2, kappa_B D[H] + 2 kappa_B H^3 - 2 sigma H, and H."""
+    kappa = params.kappa_B
     H = mean_curvature(shape, r)
-    H_r, H_rr = mean_curvature_derivatives(shape, r, h_nm)
-    eq2 = kappa * surface_divergence(shape, r, H_r, H_rr) + 2 * kappa * H**3 - 2 * sigma * H
-    if form == "paper":
-        return -eq2
-    if form == "full":
-        K = geometry(shape, r).K_per_nm2
-        return -eq2 + 2 * kappa * H * K
-    raise ValueError(f"membrane form {form!r} is not one of full, paper, small_slope")
+    H_r, H_rr = mean_curvature_derivatives(shape, r, h)
+    return kappa * surface_divergence(shape, r, H_r, H_rr) + 2 * kappa * H**3 \
+        - 2 * params.sigma * H, H
+
+
+def _paper_form(shape: Shape, params: Params, r: np.ndarray, h: float) -> np.ndarray:
+    return -_eq2(shape, params, r, h)[0]
+
+
+def _full_form(shape: Shape, params: Params, r: np.ndarray, h: float) -> np.ndarray:
+    eq2, H = _eq2(shape, params, r, h)
+    return -eq2 + 2 * params.kappa_B * H * geometry(shape, r).K_per_nm2
+
+
+def _small_slope_form(shape: Shape, params: Params, r: np.ndarray, h: float) -> np.ndarray:
+    return _small_slope_force(shape, r, params.kappa_B, params.sigma, h)
 
 
 def _small_slope_force(shape: Shape, r: np.ndarray, kappa: float, sigma: float,
@@ -171,40 +185,19 @@ def _small_slope_force(shape: Shape, r: np.ndarray, kappa: float, sigma: float,
     return sigma * L - 0.5 * kappa * flat_lap_L
 
 
-def coat_profile(s_nm: np.ndarray, params: Params) -> tuple[np.ndarray, np.ndarray, np.ndarray,
-                                                               float]:
-    """Coat field phi(s), phi_s, phi_ss and prefactor c: f_CGP = c D[phi] (docs/model.md §4).
-
-    - tanh: kappa_i = (kappa_CGP/2)(1 - tanh(gamma (s - s0))), c = H0.
-    - gaussian: kappa_i = kappa_CGP exp(-s^2 / Delta_s^2), c = H0.
-    - preferred: H_C = (H0/2)(1 - tanh(gamma (s - s0))) at constant kappa_CGP, c = kappa_CGP.
-    """
-    s = np.asarray(s_nm, dtype=float)
-    variant = params.cgp_variant
-    if variant in ("tanh", "preferred"):
-        amplitude = params.kappa_CGP / 2 if variant == "tanh" else params.H0 / 2
-        g = params.gamma
-        th = np.tanh(g * (s - params.s0))
-        sech2 = 1.0 - th * th
-        phi = amplitude * (1.0 - th)
-        phi_s = -amplitude * g * sech2
-        phi_ss = 2.0 * amplitude * g * g * sech2 * th
-        c = params.H0 if variant == "tanh" else params.kappa_CGP
-        return phi, phi_s, phi_ss, c
-    if variant == "gaussian":
-        d2 = params.Delta_s**2
-        e = params.kappa_CGP * np.exp(-s * s / d2)
-        return e, -2 * s / d2 * e, (4 * s * s / d2**2 - 2 / d2) * e, params.H0
-    raise ValueError(f"unknown cgp_variant {variant!r}")
+#: f_M of each form, keyed by the names of :data:`endoforce.choices.MEMBRANE_FORMS`.
+FORMS = {"full": _full_form, "paper": _paper_form, "small_slope": _small_slope_form}
 
 
 def coat_force(shape: Shape, params: Params, r_nm: np.ndarray,
                use_arc_length: bool = True) -> np.ndarray:
-    """Coat force density f_CGP(r) = c D[phi(s)], MPa (docs/model.md §4, the paper's eq. 10).
+    """Coat force density f_CGP(r) = D[kappa_i C_i], MPa (docs/model.md §4, the paper's eq. 10).
 
-    phi is a function of the arc length s of the actual profile (``use_arc_length=False`` uses
-    s = r, for comparison). Negative just inside s0 and positive just outside: a force couple at
-    the patch edge that integrates to zero over the disk.
+    The coat's fields are those of :mod:`endoforce.coat`: H0 D[kappa_i] for the tanh and
+    Gaussian coats, kappa_CGP D[H_C] for the preferred-curvature one. They are functions of the
+    arc length s of the actual profile (``use_arc_length=False`` uses s = r, for comparison).
+    Negative just inside s0 and positive just outside: a force couple at the patch edge that
+    integrates to zero over the disk.
     """
     r = np.asarray(r_nm, dtype=float)
     if use_arc_length:
@@ -215,18 +208,16 @@ def coat_force(shape: Shape, params: Params, r_nm: np.ndarray,
         s = geometry(shape, r).s_nm
     else:
         q, q_r, s = np.ones_like(r), np.zeros_like(r), r
-    _, phi_s, phi_ss, c = coat_profile(s, params)
+    _, phi_s, phi_ss = Coat.from_params(params).fields(params.kappa_B, s).coat_moment
     phi_r = phi_s * q
     phi_rr = phi_ss * q * q + phi_s * q_r
-    if not use_arc_length:
-        return c * surface_divergence(_Flat(), r, phi_r, phi_rr)
-    return c * surface_divergence(shape, r, phi_r, phi_rr)
+    return surface_divergence(shape if use_arc_length else _Flat(), r, phi_r, phi_rr)
 
 
 def coat_variants(shape: Shape, params: Params, r_nm: np.ndarray) -> dict[str, np.ndarray]:
-    """f_CGP(r) of every coat variant of :data:`endoforce.params.CGP_VARIANTS` (the rest of
+    """f_CGP(r) of every coat variant of :data:`endoforce.choices.COAT_VARIANTS` (the rest of
     ``params`` as given) on ``r_nm``, MPa."""
-    return {v: coat_force(shape, params.replace(cgp_variant=v), r_nm) for v in CGP_VARIANTS}
+    return {v: coat_force(shape, params.replace(cgp_variant=v), r_nm) for v in COAT_VARIANTS}
 
 
 class _Flat:

@@ -15,6 +15,8 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
+from endoforce.choices import COAT_VARIANTS
+
 #: Thermal energy at room temperature (docs/model.md §0), pN*nm.
 KBT_PN_NM = 4.11
 
@@ -31,7 +33,8 @@ BETA_CALIBRATED = True
 TABLE_A1_DEPTHS_NM = (7.5, 6.9, 6.7, 9.2, 10.4, 10.8, 10.2)
 A_DEFAULT_NM = round(sum(TABLE_A1_DEPTHS_NM) / len(TABLE_A1_DEPTHS_NM), 1)
 
-CGP_VARIANTS = ("tanh", "gaussian", "preferred")
+#: The coat variants, the names of :data:`endoforce.choices.COAT_VARIANTS` (docs/model.md §4).
+CGP_VARIANTS: tuple[str, ...] = COAT_VARIANTS.names
 
 
 class ParameterError(ValueError):
@@ -71,7 +74,7 @@ class Params:
     gamma: float = _p(0.10, "1/nm", "coat tanh transition rate", lo=0)
     s0: float = _p(46.0, "nm", "coat tanh transition radius", lo=0)
     Delta_s: float = _p(46.0, "nm", "coat Gaussian width (gaussian variant)", lo=0)
-    cgp_variant: str = _p("tanh", "-", "coat model: tanh | gaussian | preferred")
+    cgp_variant: str = _p("tanh", "-", "coat model: " + " | ".join(CGP_VARIANTS))
     # actin network
     R_A: float = _p(100.0, "nm", "actin hemisphere radius; also wall-model radius", lo=0)
     mu_A: float = _p(0.08, "MPa", "actin shear modulus", lo=0)
@@ -87,9 +90,7 @@ class Params:
         for f in fields(self):
             value = getattr(self, f.name)
             if f.name == "cgp_variant":
-                if value not in CGP_VARIANTS:
-                    raise ParameterError(
-                        f"cgp_variant={value!r} is not one of {', '.join(CGP_VARIANTS)}")
+                COAT_VARIANTS.check(value, error=ParameterError)
                 continue
             if value is None:
                 continue

@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from endoforce.balance import first_pull_to_push_crossing, forces_grid, solve_wall
-from endoforce.choices import WALL_MODELS
+from endoforce.choices import WALL_MODELS, WALLS
 from endoforce.jsonio import write_json_atomic
 from endoforce.params import Params
 from endoforce.results import Status
@@ -177,8 +177,7 @@ def wall_sensitivity(params: Params | None = None, *,
     """
     t0 = time.perf_counter()
     params = Params() if params is None else params
-    if wall not in WALL_MODELS:
-        raise ValueError(f"wall={wall!r} is not one of {', '.join(WALL_MODELS)}")
+    WALLS.check(wall, WALL_MODELS)
     values = _check_pressures(pressures, params.P0)
     shape = GaussianShape.from_params(params)
     r = forces_grid(params.R_A)

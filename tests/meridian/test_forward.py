@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_simpson
 
+from endoforce.coat import Coat
 from endoforce.meridian.continuation import continuation
 from endoforce.meridian.forward import (
     ForwardProblem,
@@ -14,7 +15,7 @@ from endoforce.meridian.forward import (
     solve_depth,
     solve_force,
 )
-from endoforce.meridian.loads import ActinLoad, Coat
+from endoforce.meridian.loads import ActinLoad
 from endoforce.params import Params
 from endoforce.results import Status
 
@@ -25,8 +26,8 @@ TETHER = ForwardProblem(kappa_B=P.kappa_B, lambda_far=P.sigma)
 #: C_i = 0.02 /nm over 2e4 nm^2 of membrane area, pulled over 2e3 nm^2 at the tip.
 COATED = ForwardProblem(
     kappa_B=P.kappa_B, lambda_far=0.02, load=ActinLoad(area_nm2=2e3),
-    coat=Coat("tanh", kappa_CGP=2.5 * P.kappa_B, H0=0.02, gamma=0.2,
-              s0=float(np.sqrt(2e4 / np.pi)), along="area"))
+    coat=Coat.from_params(P.replace(cgp_variant="tanh", kappa_CGP=2.5 * P.kappa_B, H0=0.02,
+                                    gamma=0.2, s0=float(np.sqrt(2e4 / np.pi))), along="area"))
 
 
 @pytest.fixture(scope="module")
@@ -163,4 +164,6 @@ def test_invalid_inputs_are_refused():
     with pytest.raises(ValueError, match="direction"):
         ActinLoad(direction="sideways")
     with pytest.raises(ValueError, match="along"):
-        Coat(along="volume")
+        Coat.from_params(P, along="volume")
+    with pytest.raises(ValueError, match="cgp_variant='cubic' is not one of tanh, gaussian"):
+        Coat("cubic", P.kappa_CGP, P.H0, P.gamma, P.s0, P.Delta_s)

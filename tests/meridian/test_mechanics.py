@@ -4,6 +4,7 @@ closed forms and the graph path of docs/model.md §3–§6 (docs/model.md §12.2
 import numpy as np
 import pytest
 
+from endoforce.choices import COAT_VARIANTS
 from endoforce.membrane import coat_force, helfrich_force
 from endoforce.meridian import Meridian
 from endoforce.meridian.mechanics import (
@@ -93,7 +94,7 @@ def test_force_free_tube_pulls_with_the_tether_plateau():
 
 # ------------------------------------------------------------------------ coat fields
 
-@pytest.mark.parametrize("variant", ["tanh", "gaussian", "preferred"])
+@pytest.mark.parametrize("variant", COAT_VARIANTS.names)
 @pytest.mark.parametrize("along", ["arc", "area"])
 def test_coat_field_derivatives_are_those_of_the_fields(variant, along):
     """The analytic s-derivatives of kappa_i, C_i, kappa, C against second-order central
@@ -111,7 +112,7 @@ def test_coat_field_derivatives_are_those_of_the_fields(variant, along):
             assert np.max(np.abs(fd - g_s[1:-1])) <= 1e-5 * scale + 1e-14
 
 
-@pytest.mark.parametrize("variant", ["tanh", "gaussian", "preferred"])
+@pytest.mark.parametrize("variant", COAT_VARIANTS.names)
 def test_full_coat_energy_is_bare_plus_coat(variant):
     """kappa_B H^2 + kappa_i (H - C_i)^2 = kappa (H - C)^2 + kappa_B kappa_i C_i^2/kappa
     (docs/model.md §12.2), pointwise to 1e-12 relative, for any H."""
@@ -160,7 +161,7 @@ def test_bare_operator_on_a_graph_is_minus_the_helfrich_force(baseline):
     assert np.max(np.abs(st.f_M_mpa - f_M)) <= 1e-6 * np.max(np.abs(f_M))
 
 
-@pytest.mark.parametrize("variant", ["tanh", "gaussian", "preferred"])
+@pytest.mark.parametrize("variant", COAT_VARIANTS.names)
 def test_flat_coat_term_on_a_graph_is_the_coat_force(baseline, variant):
     """f_coat = Lap_s(kappa_i C_i) = f_CGP (docs/model.md §4), axis half-cell mean included,
     to 1e-6 of max|f_CGP| (the graph's arc length is a trapezoid sum, here Simpson's)."""

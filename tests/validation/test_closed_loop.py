@@ -17,9 +17,10 @@ averaged over the outer window. At r ~ 400 nm the resultant carries psi'' times 
 import numpy as np
 import pytest
 
+from endoforce.coat import Coat
 from endoforce.meridian.continuation import continuation
 from endoforce.meridian.forward import ForwardProblem
-from endoforce.meridian.loads import ActinLoad, Coat
+from endoforce.meridian.loads import ActinLoad
 from endoforce.meridian.stage import meridian_forces
 from endoforce.meridian.synthetic import write_synthetic_tracings
 from endoforce.params import Params

@@ -16,14 +16,13 @@ from typing import Any
 
 import numpy as np
 
+from endoforce.choices import WALLS
 from endoforce.meridian.geometry import Meridian, _cumulative
 from endoforce.meridian.mechanics import MembraneState, solve_membrane
 from endoforce.params import Params
 from endoforce.results import Status
 from endoforce.wall.base import WallResult
 
-#: Wall models on a meridian: §5's two and none (wall-free cells, docs/model.md §12.6).
-MERIDIAN_WALLS = ("continuum", "spring", "none")
 #: Part of the meridian's arc length (fractions of its length) over which the axial stress
 #: resultant is averaged for the robust total-force estimate (docs/model.md §12.5): the outer
 #: membrane, away from the tip where the force acts and short of the last few nm where a
@@ -248,8 +247,7 @@ def meridian_balance(meridian: Meridian, params: Params, *, wall: str = "continu
     wall_options : options of the wall solver.
     """
     t0 = time.perf_counter()
-    if wall not in MERIDIAN_WALLS:
-        raise ValueError(f"wall model {wall!r} is not one of {', '.join(MERIDIAN_WALLS)}")
+    WALLS.check(wall)  # the graph walls of endoforce.balance.WALL_SOLVERS and "none"
     if wall == "none":
         wall_result = None
         f_W = np.zeros_like(meridian.s_nm)

@@ -32,8 +32,9 @@ from typing import Any, Literal
 import numpy as np
 from scipy.integrate import simpson, solve_bvp
 
+from endoforce.coat import Coat, CoatFields, bare_fields
 from endoforce.meridian.geometry import Meridian
-from endoforce.meridian.loads import ActinLoad, Coat, CoatFields, bare_fields
+from endoforce.meridian.loads import ActinLoad
 from endoforce.results import Status
 
 Control = Literal["force", "depth", "arclength"]
@@ -125,20 +126,20 @@ def _terms(pb: ForwardProblem, s: np.ndarray, y: np.ndarray, F_pN: float) -> _Te
     c1 = 2 * H - c2
     K = c1 * c2
     cf = pb.fields(s, r, cos, A)
-    dH = H - cf.C
+    dH = H - cf.C_per_nm
     g = F_pN * pb.load.weight(A)
     if pb.load.direction == "axial":
         f_n, f_t, f_z = g * cos, g * sin, g
     else:
         f_n, f_t, f_z = g, np.zeros_like(g), g * cos
-    k = cf.kappa
+    k = cf.kappa_pn_nm
     dy = np.empty_like(y)
     dy[0] = c1
     dy[1] = cos
     dy[2] = sin
-    dy[3] = (L / r - cf.kappa_s * dH) / k + cf.C_s
+    dy[3] = (L / r - cf.kappa_s_pn * dH) / k + cf.C_s_per_nm2
     dy[4] = r * (f_n + pb.P0 - 2 * k * dH * (2 * H * H - K) + 2 * H * (k * dH * dH + lam))
-    dy[5] = -cf.kappa_s * dH * dH + 2 * k * dH * cf.C_s - f_t
+    dy[5] = -cf.kappa_s_pn * dH * dH + 2 * k * dH * cf.C_s_per_nm2 - f_t
     dy[6] = 2 * np.pi * r
     return _Terms(dy, c1, c2, cf, f_n, f_t, f_z)
 
@@ -395,10 +396,10 @@ def _assemble(pb, control, res, span, F, s_nodes, state, rms, msg, elapsed) -> S
     psi_ss = 2 * H_s - c2_s
     d, d_s = c1 - c2, psi_ss - c2_s
     c2_ss = (-sin * c1 * d + cos * d_s - cos * c2_s) / r
-    u = L / r - cf.kappa_s * (H - cf.C)
-    u_s = (tm.dy[4] / r - L * cos / r**2 - cf.kappa_ss * (H - cf.C)
-           - cf.kappa_s * (H_s - cf.C_s))
-    H_ss = (u_s * cf.kappa - u * cf.kappa_s) / cf.kappa**2 + cf.C_ss
+    u = L / r - cf.kappa_s_pn * (H - cf.C_per_nm)
+    u_s = (tm.dy[4] / r - L * cos / r**2 - cf.kappa_ss_pn_per_nm * (H - cf.C_per_nm)
+           - cf.kappa_s_pn * (H_s - cf.C_s_per_nm2))
+    H_ss = (u_s * cf.kappa_pn_nm - u * cf.kappa_s_pn) / cf.kappa_pn_nm**2 + cf.C_ss_per_nm3
     psi_sss = 2 * H_ss - c2_ss
     # the pole: psi = 0, c1 = c2 = H, psi'' = 0 (psi odd in s); the rest as at s_eps
     pole = state[:, 0]  # at s_eps: H, lambda and z there are the pole's to O(s_eps^2)
@@ -417,8 +418,9 @@ def _assemble(pb, control, res, span, F, s_nodes, state, rms, msg, elapsed) -> S
 
     f_z, f_n = col(g, tm.f_z), col(g, tm.f_n)
     F_axial = float(simpson(f_z * 2 * np.pi * mer.r_nm, x=s))
-    return ShapeSolution(pb, mer, col(pole[5:6], lam), f_z, f_n, col(g0.kappa, cf.kappa),
-                         col(g0.kappa_s, cf.kappa_s), col(g0.C, cf.C), col(g0.C_s, cf.C_s),
+    return ShapeSolution(pb, mer, col(pole[5:6], lam), f_z, f_n,
+                         col(g0.kappa_pn_nm, cf.kappa_pn_nm), col(g0.kappa_s_pn, cf.kappa_s_pn),
+                         col(g0.C_per_nm, cf.C_per_nm), col(g0.C_s_per_nm2, cf.C_s_per_nm2),
                          float(F), F_axial, mer.depth_nm, control, Status.CONVERGED,
                          msg, elapsed, s_nodes, state, rms)
 

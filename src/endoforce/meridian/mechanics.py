@@ -4,7 +4,8 @@ Everything here is a pure function of a :class:`~endoforce.meridian.geometry.Mer
 :class:`~endoforce.params.Params`; primes are d/ds, forces are per membrane area (MPa = pN/nm^2),
 tensions pN/nm, moduli pN*nm, resultants pN.
 
-- :func:`coat_fields`: the coat's kappa_i(s), C_i(s) and the full-coat kappa, C (§12.2).
+- :func:`coat_fields` (from :mod:`endoforce.coat`): the coat's kappa_i(s), C_i(s) and the
+  full-coat kappa, C (§12.2).
 - :func:`solve_membrane`: the shape-equation operator N (§12.3), the tension lambda (§12.4),
   the actin force in the chosen direction and the axial stress resultant F_mem (§12.5).
 - :func:`cap_integral_pN`: int_0^s f 2 pi r ds, the force on the cap inside a parallel circle.
@@ -21,6 +22,9 @@ from typing import Literal
 
 import numpy as np
 
+from endoforce.choices import COAT_COORDINATES, DIRECTIONS
+from endoforce.choices import COAT_MODELS as _COAT_MODELS
+from endoforce.coat import CoatFields, coat_fields
 from endoforce.meridian.geometry import AXIS_TOL_NM, Meridian, _cumulative
 from endoforce.params import Params
 
@@ -28,109 +32,14 @@ CoatModel = Literal["none", "flat", "full"]
 ForceDirection = Literal["normal", "axial"]
 CoatAlong = Literal["arc", "area"]
 
-COAT_MODELS = ("none", "flat", "full")
-FORCE_DIRECTIONS = ("normal", "axial")
-COAT_ALONG = ("arc", "area")
+#: The names of the registries of :mod:`endoforce.choices` (docs/model.md §12.2–§12.4).
+COAT_MODELS: tuple[str, ...] = _COAT_MODELS.names
+FORCE_DIRECTIONS: tuple[str, ...] = DIRECTIONS.names
+COAT_ALONG: tuple[str, ...] = COAT_COORDINATES.names
 
 #: The axial direction divides by cos psi (docs/model.md §12.4): below this |cos psi| (about
 #: 87 degrees from the flat) the meridian is refused for ``direction="axial"``.
 AXIAL_MIN_COS = 0.05
-
-
-# ---------------------------------------------------------------------------------- coat
-
-@dataclass(frozen=True)
-class CoatFields:
-    """The coat along s and the full-coat combination (docs/model.md §12.2).
-
-    W = kappa_B H^2 + kappa_i (H - C_i)^2 = kappa (H - C)^2 + e(s) with kappa = kappa_B + kappa_i
-    and C = kappa_i C_i / kappa. Each field comes with its first two s-derivatives
-    (suffixes ``_s``, ``_ss``; units per nm and per nm^2 more than the field's own).
-    """
-
-    kappa_i_pn_nm: np.ndarray
-    kappa_i_s_pn: np.ndarray
-    kappa_i_ss_pn_per_nm: np.ndarray
-    C_i_per_nm: np.ndarray
-    C_i_s_per_nm2: np.ndarray
-    C_i_ss_per_nm3: np.ndarray
-    kappa_pn_nm: np.ndarray
-    kappa_s_pn: np.ndarray
-    kappa_ss_pn_per_nm: np.ndarray
-    C_per_nm: np.ndarray
-    C_s_per_nm2: np.ndarray
-    C_ss_per_nm3: np.ndarray
-    along: str
-
-    @property
-    def coat_moment(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """kappa_i C_i (pN) and its s-derivatives: the flat coat's force is Lap_s of it."""
-        ki, ki_s, ki_ss = self.kappa_i_pn_nm, self.kappa_i_s_pn, self.kappa_i_ss_pn_per_nm
-        c, c_s, c_ss = self.C_i_per_nm, self.C_i_s_per_nm2, self.C_i_ss_per_nm3
-        return ki * c, ki_s * c + ki * c_s, ki_ss * c + 2.0 * ki_s * c_s + ki * c_ss
-
-
-def _tanh_step(x: np.ndarray, x_s: np.ndarray, x_ss: np.ndarray, amplitude: float,
-               gamma: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """amplitude (1 - tanh(gamma x(s))) and its first two s-derivatives (chain rule)."""
-    th = np.tanh(gamma * x)
-    sech2 = 1.0 - th * th
-    f_x = -amplitude * gamma * sech2
-    f_xx = 2.0 * amplitude * gamma * gamma * sech2 * th
-    return amplitude * (1.0 - th), f_x * x_s, f_xx * x_s * x_s + f_x * x_ss
-
-
-def _coordinates(meridian: Meridian, params: Params, along: str):
-    """The tanh coordinate x ~ s - s0 and the squared Gaussian coordinate u ~ s^2, with their
-    s-derivatives, along arc length or along area (docs/model.md §12.2)."""
-    s, r, cos = meridian.s_nm, meridian.r_nm, np.cos(meridian.psi)
-    if along == "arc":
-        ones = np.ones_like(s)
-        return (s - params.s0, ones, 0.0 * s), (s * s, 2.0 * s, 2.0 * ones)
-    if along == "area":
-        # x = (A - A0)/(2 pi s0), A0 = pi s0^2, dA/ds = 2 pi r; u = a^2 = A/pi.
-        A = meridian.area_nm2
-        x = (A - np.pi * params.s0**2) / (2.0 * np.pi * params.s0)
-        return (x, r / params.s0, cos / params.s0), (A / np.pi, 2.0 * r, 2.0 * cos)
-    raise ValueError(f"along={along!r} is not one of {', '.join(COAT_ALONG)}")
-
-
-def coat_fields(meridian: Meridian, params: Params, along: CoatAlong = "arc") -> CoatFields:
-    """kappa_i, C_i and kappa, C along the meridian (docs/model.md §4 and §12.2).
-
-    - ``tanh``: kappa_i = (kappa_CGP/2)(1 - tanh(gamma (s - s0))), C_i = H0.
-    - ``gaussian``: kappa_i = kappa_CGP exp(-s^2/Delta_s^2), C_i = H0.
-    - ``preferred``: kappa_i = kappa_CGP, C_i = (H0/2)(1 - tanh(gamma (s - s0))).
-
-    With ``along="area"`` s - s0 becomes (A(s) - A0)/(2 pi s0), A0 = pi s0^2, and the Gaussian's
-    s becomes a = sqrt(A/pi): the same position and slope on a flat disk.
-    """
-    (x, x_s, x_ss), (u, u_s, u_ss) = _coordinates(meridian, params, along)
-    zeros = np.zeros_like(x)
-    variant = params.cgp_variant
-    if variant == "tanh":
-        kappa_i = _tanh_step(x, x_s, x_ss, params.kappa_CGP / 2.0, params.gamma)
-        C_i = (params.H0 + zeros, zeros, zeros)
-    elif variant == "gaussian":
-        d2 = params.Delta_s**2
-        e = params.kappa_CGP * np.exp(-u / d2)
-        kappa_i = (e, -u_s / d2 * e, ((u_s / d2) ** 2 - u_ss / d2) * e)
-        C_i = (params.H0 + zeros, zeros, zeros)
-    elif variant == "preferred":
-        kappa_i = (params.kappa_CGP + zeros, zeros, zeros)
-        C_i = _tanh_step(x, x_s, x_ss, params.H0 / 2.0, params.gamma)
-    else:
-        raise ValueError(f"unknown cgp_variant {variant!r}")
-    ki, ki_s, ki_ss = kappa_i
-    ci, ci_s, ci_ss = C_i
-    kappa, kappa_s, kappa_ss = params.kappa_B + ki, ki_s, ki_ss
-    # P = kappa_i C_i = kappa C, differentiated twice and solved for C', C''.
-    P, P_s, P_ss = ki * ci, ki_s * ci + ki * ci_s, ki_ss * ci + 2.0 * ki_s * ci_s + ki * ci_ss
-    C = P / kappa
-    C_s = (P_s - C * kappa_s) / kappa
-    C_ss = (P_ss - 2.0 * C_s * kappa_s - C * kappa_ss) / kappa
-    return CoatFields(ki, ki_s, ki_ss, ci, ci_s, ci_ss, kappa, kappa_s, kappa_ss, C, C_s, C_ss,
-                      along)
 
 
 # ---------------------------------------------------------------------------------- operator
@@ -305,11 +214,31 @@ def _flat_coat_resultant(meridian: Meridian, phi_s: np.ndarray) -> np.ndarray:
 
 
 def _check_options(coat: str, direction: str, along: str) -> None:
-    for name, value, allowed in (("coat", coat, COAT_MODELS),
-                                 ("direction", direction, FORCE_DIRECTIONS),
-                                 ("along", along, COAT_ALONG)):
-        if value not in allowed:
-            raise ValueError(f"{name}={value!r} is not one of {', '.join(allowed)}")
+    _COAT_MODELS.check(coat)
+    DIRECTIONS.check(direction)
+    COAT_COORDINATES.check(along)
+
+
+def _no_coat(meridian: Meridian, params: Params, along: str, bare: _Bending):
+    return bare, bare.N0, np.zeros_like(meridian.s_nm)
+
+
+def _flat_coat(meridian: Meridian, params: Params, along: str, bare: _Bending):
+    """N_flat = N[kappa_B, C = 0] - Lap_s(kappa_i C_i) and the coat term's own resultant."""
+    _, phi_s, phi_ss = coat_fields(meridian, params, along).coat_moment
+    N0 = bare.N0 - surface_laplacian(meridian, phi_s, phi_ss)
+    return bare, N0, _flat_coat_resultant(meridian, phi_s)
+
+
+def _full_coat(meridian: Meridian, params: Params, along: str, bare: _Bending):
+    """N of kappa (H - C)^2, kappa = kappa_B + kappa_i."""
+    b = _full(coat_fields(meridian, params, along), meridian)
+    return b, b.N0, np.zeros_like(meridian.s_nm)
+
+
+#: The coat in the shape equation: (bending parts, N0, extra resultant) of each coat model,
+#: keyed by the names of :data:`endoforce.choices.COAT_MODELS` (docs/model.md §12.3).
+COAT_TERMS = {"none": _no_coat, "flat": _flat_coat, "full": _full_coat}
 
 
 def solve_membrane(meridian: Meridian, params: Params, f_W_mpa: np.ndarray | None = None, *,
@@ -349,17 +278,7 @@ def solve_membrane(meridian: Meridian, params: Params, f_W_mpa: np.ndarray | Non
     if direction == "axial":
         check_axial(meridian)
     bare = _bare(meridian, params)
-    extra_F = np.zeros_like(s)
-    if coat == "full":
-        b = _full(coat_fields(meridian, params, along), meridian)
-        N0 = b.N0
-    elif coat == "flat":
-        b = bare
-        _, phi_s, phi_ss = coat_fields(meridian, params, along).coat_moment
-        N0 = bare.N0 - surface_laplacian(meridian, phi_s, phi_ss)
-        extra_F = _flat_coat_resultant(meridian, phi_s)
-    else:
-        b, N0 = bare, bare.N0
+    b, N0, extra_F = COAT_TERMS[coat](meridian, params, along, bare)
     if direction == "axial":
         lam = _tension_axial(meridian, params, N0, b.g, f_W)
     else:

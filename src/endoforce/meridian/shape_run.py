@@ -19,6 +19,8 @@ import numpy as np
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 
+from endoforce.choices import COAT_COORDINATES
+from endoforce.coat import Coat
 from endoforce.jsonio import write_json_atomic
 from endoforce.meridian.continuation import ForceDepthCurve, continuation
 from endoforce.meridian.forward import (
@@ -27,7 +29,7 @@ from endoforce.meridian.forward import (
     axial_resultant,
     solve_depth,
 )
-from endoforce.meridian.loads import ActinLoad, Coat, ForceDirection
+from endoforce.meridian.loads import ActinLoad, ForceDirection
 from endoforce.params import Params
 from endoforce.results import Status, worst_status
 
@@ -78,8 +80,7 @@ class ShapeOptions:
                 raise ValueError(f"ShapeOptions: depths_nm={self.depths_nm} must be positive "
                                  "and increasing")
             object.__setattr__(self, "depths_nm", tuple(float(x) for x in d))
-        if self.coat not in ("off", "arc", "area"):
-            raise ValueError(f"ShapeOptions: coat={self.coat!r} is not off, arc or area")
+        COAT_COORDINATES.check(self.coat, ("off", *COAT_COORDINATES), "ShapeOptions: coat")
         if not self.step_nm > 0:
             raise ValueError(f"ShapeOptions: step_nm={self.step_nm} must be > 0")
 

@@ -13,13 +13,14 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from endoforce.choices import MEMBRANE_FORMS
 from endoforce.study.schema import StudyError
 
 #: Options of the [forces] table passed to compute_forces, with their allowed values.
 FORCES_OPTIONS: dict[str, tuple[Any, ...]] = {
     "include_membrane": (True, False),
     "include_coat": (True, False),
-    "membrane_form": ("full", "paper"),
+    "membrane_form": MEMBRANE_FORMS.offered,
 }
 #: Numeric [forces] keys passed to the continuum wall model (wall_options of compute_forces):
 #: contact-face element size and element order (docs/model.md §5: converge the mesh yourself).

@@ -1,0 +1,119 @@
+"""The registries of endoforce.choices are the one list of each kind of choice: the dispatch
+tables, the command line's choices and the study schema's allowed values all equal them."""
+
+import pytest
+
+import endoforce.choices as choices
+from endoforce import balance, coat, membrane, params
+from endoforce.choices import (
+    COAT_COORDINATES,
+    COAT_MODELS,
+    COAT_VARIANTS,
+    DIRECTIONS,
+    MEMBRANE_FORMS,
+    WALLS,
+    Registry,
+)
+from endoforce.cli_options import (
+    CoatAlongChoice,
+    CoatChoice,
+    DirectionChoice,
+    ForcesWallChoice,
+    MembraneFormChoice,
+    WallChoice,
+)
+from endoforce.meridian import balance as meridian_balance
+from endoforce.meridian import loads, mechanics
+from endoforce.meridian.shape_run import ShapeOptions
+from endoforce.study import StudyError, load_study
+from endoforce.study.stages import FORCES_OPTIONS
+
+REGISTRIES = [WALLS, MEMBRANE_FORMS, COAT_VARIANTS, COAT_MODELS, DIRECTIONS, COAT_COORDINATES]
+
+
+def values(enum) -> tuple[str, ...]:
+    return tuple(member.value for member in enum)
+
+
+def study(**tables):
+    data = {"study": {"name": "t", "wall": "spring"}, "vary": {"P0": [0.2]}}
+    data.update(tables)
+    return load_study(data)
+
+
+@pytest.mark.parametrize("registry", REGISTRIES, ids=lambda r: r.label)
+def test_every_entry_has_a_unique_name_and_a_one_line_description(registry: Registry):
+    assert len(set(registry.names)) == len(registry) > 0
+    for c in registry.choices:
+        assert c.description and "\n" not in c.description
+        assert registry.description(c.name) == c.description
+
+
+@pytest.mark.parametrize("registry", REGISTRIES, ids=lambda r: r.label)
+def test_an_unknown_name_is_refused_naming_the_allowed_ones(registry: Registry):
+    with pytest.raises(ValueError, match=f"{registry.label}='nope' is not one of "
+                                         f"{', '.join(registry.names)}$"):
+        registry.check("nope")
+
+
+def test_walls():
+    assert tuple(balance.WALL_SOLVERS) == WALLS.graph == choices.WALL_MODELS
+    assert balance.WALL_MODELS is choices.WALL_MODELS
+    assert WALLS.names == (*WALLS.graph, "none") == choices.FORCES_WALLS
+    assert values(WallChoice) == WALLS.graph
+    assert values(ForcesWallChoice) == WALLS.names
+    assert not hasattr(meridian_balance, "MERIDIAN_WALLS")
+    for name in WALLS.graph:  # the study runs the graph balance
+        assert study(vary={"wall": [name]}).points()[0].wall == name
+    with pytest.raises(StudyError, match="wall='none' is not one of continuum, spring"):
+        study(vary={"wall": ["none"]})
+
+
+def test_meridian_balance_refuses_an_unknown_wall():
+    import numpy as np
+
+    from endoforce.meridian.geometry import Meridian
+    from endoforce.params import Params
+    from endoforce.shape import GaussianShape
+
+    m = Meridian.from_graph(GaussianShape.from_params(Params()), np.linspace(0.0, 100.0, 101))
+    with pytest.raises(ValueError, match="wall='rubber' is not one of continuum, spring, none"):
+        meridian_balance.meridian_balance(m, Params(), wall="rubber")
+
+
+def test_membrane_forms():
+    assert tuple(membrane.FORMS) == MEMBRANE_FORMS.names
+    assert MEMBRANE_FORMS.offered == ("full", "paper")  # small_slope is for tests
+    assert values(MembraneFormChoice) == MEMBRANE_FORMS.offered
+    assert FORCES_OPTIONS["membrane_form"] == MEMBRANE_FORMS.offered
+
+
+def test_coat_variants():
+    assert tuple(coat.VARIANTS) == COAT_VARIANTS.names == params.CGP_VARIANTS
+    for name in COAT_VARIANTS:
+        assert study(vary={"cgp_variant": [name]}).points()[0].params.cgp_variant == name
+    with pytest.raises(StudyError, match="cgp_variant='cubic' is not one of"):
+        study(vary={"cgp_variant": ["cubic"]})
+
+
+def test_coat_models():
+    assert tuple(mechanics.COAT_TERMS) == COAT_MODELS.names == mechanics.COAT_MODELS
+    assert values(CoatChoice) == COAT_MODELS.offered == choices.COATS == ("flat", "full")
+
+
+def test_force_directions():
+    assert DIRECTIONS.names == choices.FORCE_DIRECTIONS == mechanics.FORCE_DIRECTIONS
+    assert loads.FORCE_DIRECTIONS == DIRECTIONS.names
+    assert values(DirectionChoice) == DIRECTIONS.names
+    for name in DIRECTIONS:
+        assert loads.ActinLoad(direction=name).direction == name
+
+
+def test_coat_coordinates():
+    assert tuple(coat.COORDINATES) == COAT_COORDINATES.names == choices.COAT_ALONG
+    assert mechanics.COAT_ALONG == COAT_COORDINATES.names
+    assert values(CoatAlongChoice) == COAT_COORDINATES.names
+    for name in ("off", *COAT_COORDINATES):
+        assert ShapeOptions(coat=name).coat == name
+    with pytest.raises(ValueError, match="coat='volume' is not one of off, arc, area"):
+        ShapeOptions(coat="volume")
