@@ -18,22 +18,21 @@ from typing import Any
 
 import numpy as np
 
-from endoforce.choices import WALL_MODELS
-from endoforce.envelope import solve_envelope_wall, solve_wall, wall_on_meridian
+from endoforce.choices import WALL_MODELS, WALLS
+from endoforce.envelope import WALL_SOLVERS, solve_envelope_wall, solve_wall, wall_on_meridian
 from endoforce.meridian.geometry import Meridian, _cumulative
 from endoforce.meridian.mechanics import MembraneState, solve_membrane
 from endoforce.params import Params
 from endoforce.results import Status
 from endoforce.wall.base import WallResult
 
-__all__ = ["WALL_MODELS", "ForceBalance", "compute_forces", "first_pull_to_push_crossing",
-           "forces_grid", "pull_to_push_crossing", "solve_balance", "solve_wall"]
+__all__ = ["WALL_MODELS", "WALL_SOLVERS", "ForceBalance", "compute_forces",
+           "first_pull_to_push_crossing", "forces_grid", "pull_to_push_crossing",
+           "solve_balance", "solve_wall"]
 
 #: Default spacing of the forces grid, nm. R_W is interpolated between grid points, and the
 #: profile varies on ~20 nm, so 0.1 nm resolves every force to well below 1e-3 relative.
 GRID_STEP_NM = 0.1
-#: Wall models of a balance: docs/model.md §5's two and none (wall-free cells, §12.6).
-BALANCE_WALLS = ("continuum", "spring", "none")
 #: Part of the meridian's arc length (fractions of its length) over which the axial stress
 #: resultant is averaged for the robust total-force estimate (docs/model.md §12.5): the outer
 #: membrane, away from the tip where the force acts and short of the last few nm where a
@@ -301,8 +300,7 @@ def solve_balance(meridian: Meridian, params: Params, *, wall: str = "continuum"
         wall's ParaView files, the Gaussian's A and beta).
     """
     t0 = time.perf_counter()
-    if wall not in BALANCE_WALLS:
-        raise ValueError(f"wall model {wall!r} is not one of {', '.join(BALANCE_WALLS)}")
+    WALLS.check(wall)
     m = meridian
     if wall == "none":
         wall_result = None

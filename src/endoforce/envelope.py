@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from endoforce.choices import WALL_MODELS
+from endoforce.choices import WALL_MODELS, WALLS
 from endoforce.meridian.geometry import Meridian
 from endoforce.params import Params
 from endoforce.wall.base import WallResult
@@ -25,19 +25,30 @@ ENVELOPE_TOL_NM = 1e-6
 WALL_MIN_COS = 0.05
 
 
+def _continuum_wall(shape: Any, params: Params, r_nm: np.ndarray, **options: Any) -> WallResult:
+    # imported on use: the finite-element wall (and NGSolve on a cache miss) only when chosen
+    from endoforce.wall.continuum import solve_continuum_wall
+
+    return solve_continuum_wall(shape, params, r_nm, **options)
+
+
+def _spring_wall(shape: Any, params: Params, r_nm: np.ndarray, **options: Any) -> WallResult:
+    from endoforce.wall.spring import solve_spring_wall
+
+    return solve_spring_wall(shape, params, r_nm, **options)
+
+
+#: The wall solvers, keyed by the names of :data:`endoforce.choices.WALL_MODELS` (docs/model.md
+#: §5): the one place that maps a wall's name to its model ("none" needs no solver).
+WALL_SOLVERS: dict[str, Callable[..., WallResult]] = {
+    "continuum": _continuum_wall, "spring": _spring_wall}
+
+
 def solve_wall(model: str, shape: Any, params: Params, r_nm: np.ndarray,
                options: dict[str, Any] | None = None) -> WallResult:
     """The wall reaction f_W(r) of ``model`` under the graph ``shape`` (docs/model.md §5)."""
-    options = dict(options or {})
-    if model == "spring":
-        from endoforce.wall.spring import solve_spring_wall
-
-        return solve_spring_wall(shape, params, r_nm, **options)
-    if model == "continuum":
-        from endoforce.wall.continuum import solve_continuum_wall
-
-        return solve_continuum_wall(shape, params, r_nm, **options)
-    raise ValueError(f"wall model {model!r} is not one of {', '.join(WALL_MODELS)}")
+    solver = WALL_SOLVERS[WALLS.check(model, WALL_MODELS)]
+    return solver(shape, params, r_nm, **dict(options or {}))
 
 
 def upper_envelope(meridian: Meridian, r_nm: np.ndarray) -> np.ndarray:
