@@ -105,4 +105,4 @@ print(f"profile fit {summary['profile_fit']}: depth {summary['depth_nm']:.1f} nm
       f"{summary['halves_used']} halves, fit rms {summary['profile_fit_rms_nm']:.1f} nm")
 print(f"F_axial = {summary['F_axial_pN']:.1f} pN (integral), "
       f"{summary['F_axial_res_pN']:.1f} pN (stress resultant)")
-membrane_fig = membrane_force_figure(deep.any_depth.balance)
+membrane_fig = membrane_force_figure(deep.balance)
