@@ -36,8 +36,8 @@ installed with ``pip install --target /tmp/scipy116 scipy==1.16.3 --no-deps`` in
 Run: .venv/bin/python benchmarks/bench_startup.py --pythonpath /tmp/base11/src \
          --pythonpath src [--repeats 5] [--cases help,forces,forces-nofig,growth,growth-nofig]
          [--cache warm|off]
-(``--cases run,invert`` time the whole ``endoforce run`` and ``invert``; the median is printed
-beside the minimum.)
+(``--cases run,invert,invert-nofig`` time the whole ``endoforce run`` and ``invert``; the median
+is printed beside the minimum.)
 """
 
 from __future__ import annotations
@@ -61,6 +61,7 @@ CASES = {
     "growth": ["growth", "--out", "OUT"],
     "growth-nofig": ["growth", "--no-figures", "--out", "OUT"],
     "invert": ["invert", "--out", "OUT"],
+    "invert-nofig": ["invert", "--no-figures", "--out", "OUT"],
     "run": ["run", "--out", "OUT"],
     "run-nofig": ["run", "--no-figures", "--out", "OUT"],
     "floor": ["FLOOR"],  # the libraries' floor of growth --no-figures (module docstring)

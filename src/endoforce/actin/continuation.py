@@ -67,7 +67,7 @@ class _Run:
         self.body.u_np[:] = guess
         res = newton(self.body, self.body.options)
         self.history.append(res.residual_norms)
-        return res.iterations if res.converged else None
+        return res.iterations if res.success else None
 
     def result(self, tau: float, steps: int, iterations: int) -> GrowthResult:
         """The body's current (converged) state as a :class:`GrowthResult` at tau."""

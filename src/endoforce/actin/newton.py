@@ -1,80 +1,61 @@
 """Newton's method on the growth body (docs/model.md §11; docs/growth.md "Numerics").
 
-A free function in the FElupe style: it works on the body's current displacement and returns a
-small result; load stepping is elsewhere (``continuation``).
+The growth body's side of the shared :func:`endoforce.newton.newton`: the residual, the
+energy (the line search's merit: the residual is its gradient) and the tangent solve of a
+:class:`~endoforce.actin.body.GrowthBody`, as callables on the displacement dofs. What the body
+keeps is kept here, not in the shared function: the tangent is factorised by the body and
+reused for other right-hand sides after convergence (:meth:`GrowthBody.mark_newton_end`, the
+predictor and the sensitivities), and a singular tangent is a failed step. Load stepping is
+elsewhere (``continuation``).
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from endoforce.actin.options import GrowthOptions
+from endoforce.newton import NewtonResult
+from endoforce.newton import newton as _newton
 
 if TYPE_CHECKING:
     from endoforce.actin.body import GrowthBody
 
-
-@dataclass(frozen=True)
-class NewtonResult:
-    """converged : the free residual fell below tolerance (or the update stagnated);
-    iterations : Newton updates taken; residual_norms : |r_free| at each iterate."""
-
-    converged: bool
-    iterations: int
-    residual_norms: tuple[float, ...]
+__all__ = ["NewtonResult", "newton"]
 
 
 def newton(body: GrowthBody, options: GrowthOptions) -> NewtonResult:
     """Solve r(u) = 0 from the body's current u with the analytic tangent.
 
-    Energy back-tracking (halving the step until the stored energy does not rise); a singular
-    tangent, a non-finite residual or energy, or ``options.max_newton`` iterations count as
-    failure (u is then garbage). Converged when |r_free| <= newton_rtol * body.residual_scale
-    or when the update max |du| falls below newton_utol_nm.
+    Energy back-tracking (halving the step, ``options.line_search_halvings`` times at most,
+    until the stored energy does not rise); a singular tangent, a non-finite residual or energy,
+    or ``options.max_newton`` iterations count as failure (the body's u is then garbage).
+    Converged when |r_free| <= newton_rtol * body.residual_scale or when the update max |du|
+    falls below newton_utol_nm; the body then holds the converged u and its residual.
     """
-    o = options
-    u = body.u_np  # the body's state, updated in place
+    u = body.u_np  # the body's state: every callable evaluates at x by loading it here
     free = body.free
-    norms: list[float] = []
 
-    def failed(it: int) -> NewtonResult:
-        return NewtonResult(False, it, tuple(norms))
+    def residual(x: np.ndarray) -> np.ndarray:
+        np.copyto(u, x)
+        return body.assemble_residual()
 
-    energy = body.energy()
-    if not math.isfinite(energy):
-        return failed(0)
-    for it in range(o.max_newton + 1):
-        r = body.assemble_residual()
-        rnorm = float(np.linalg.norm(r[free]))
-        norms.append(rnorm)
-        if not math.isfinite(rnorm):
-            return failed(it)
-        if rnorm <= o.newton_rtol * body.residual_scale:
-            if it > 0:
-                body.mark_newton_end()
-            return NewtonResult(True, it, tuple(norms))
-        if it == o.max_newton or not body.factorise():
-            return failed(it)
-        du = body.solve_tangent(r)
-        step = float(np.max(np.abs(du)))
-        u_old = u.copy()
-        alpha = 1.0
-        for _ in range(o.line_search_halvings + 1):
-            np.subtract(u_old, alpha * du, out=u)
-            trial = body.energy()
-            if math.isfinite(trial) and (trial <= energy + 1e-12 * abs(energy)
-                                         or alpha * step < 1e3 * o.newton_utol_nm):
-                break
-            alpha *= 0.5
-        else:
-            return failed(it)
-        energy = trial
-        if alpha * step <= o.newton_utol_nm:
-            norms.append(float(np.linalg.norm(body.assemble_residual()[free])))
-            body.mark_newton_end()
-            return NewtonResult(True, it + 1, tuple(norms))
-    return failed(o.max_newton)
+    def energy(x: np.ndarray) -> float:
+        np.copyto(u, x)
+        return body.energy()
+
+    def tangent_step(x: np.ndarray, r: np.ndarray) -> np.ndarray | None:
+        np.copyto(u, x)
+        return -body.solve_tangent(r) if body.factorise() else None
+
+    def free_norm(r: np.ndarray) -> float:
+        return float(np.linalg.norm(r[free]))
+
+    res = _newton(residual, tangent_step, u, tol=options.newton_rtol * body.residual_scale,
+                  max_iter=options.max_newton, norm=free_norm, merit=energy,
+                  line_search_halvings=options.line_search_halvings,
+                  step_tol=options.newton_utol_nm)
+    if res.success and res.iterations > 0:
+        body.mark_newton_end()
+    return res
