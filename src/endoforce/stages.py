@@ -67,7 +67,9 @@ def forces(params: Params | None = None, *, profiles: Sequence[str | Path] | Non
            coat: str = "flat", force_direction: str = "normal", coat_along: str = "arc",
            profile_fit: str = "auto", bands: int = 0, seed: int = 0,
            wall_options: dict[str, Any] | None = None, out_dir: str | Path | None = None,
-           figures: bool = True, vtk: bool = False, progress: Progress = quiet) -> ForcesRun:
+           figures: bool = True, vtk: bool = False, progress: Progress = quiet,
+           halves: Sequence[int] | None = None, include_membrane: bool = True,
+           include_coat: bool = True) -> ForcesRun:
     """Required actin force from a profile: ``endoforce forces`` (docs/model.md §2–6, §12).
 
     The paper's stage (a graph, flat coat, normal direction, a wall) runs §2-§6 and adds the
@@ -94,6 +96,8 @@ def forces(params: Params | None = None, *, profiles: Sequence[str | Path] | Non
     seed : seed of the bootstrap draws.
     out_dir : write summary.json, forces.csv and the figures there.
     vtk : also write the continuum wall's fields as .vtu files (:meth:`ForcesRun.write_vtk`).
+    halves : indices into the loaded halves (a bootstrap draw, repeats allowed; default all).
+    include_membrane, include_coat : f_M, f_CGP in the §6 balance (graphs; §12 has no switch).
 
     Raises
     ------
@@ -103,9 +107,10 @@ def forces(params: Params | None = None, *, profiles: Sequence[str | Path] | Non
     """
     t0 = time.perf_counter()
     params = Params() if params is None else params
-    if bands and not profiles:
-        raise ValueError("bands need traced profiles (--profiles): the bootstrap resamples "
-                         "their halves")
+    if (bands or halves is not None) and not profiles:
+        raise ValueError(f"{'bands' if bands else 'halves'} need traced profiles (--profiles): "
+                         "the bootstrap resamples their halves")
+    switches = dict(include_membrane=include_membrane, include_coat=include_coat)
     deep = dict(wall=wall, coat=coat, direction=force_direction, coat_along=coat_along,
                 wall_options=wall_options)
     paper_stage = (coat, force_direction, coat_along) == ("flat", "normal", "arc") \
@@ -115,11 +120,14 @@ def forces(params: Params | None = None, *, profiles: Sequence[str | Path] | Non
         if profiles:
             progress(f"reading {len(profiles)} profile file(s), selection {selection or 'all'}")
             graph = _graph_profiles(profiles, voxel_nm, selection, profile_fit)
+        if not all(switches.values()) and (not paper_stage or profiles and graph is None):
+            off = ", ".join(f"{k}=False" for k, v in switches.items() if not v)
+            raise ValueError(f"{off}: the any-depth balance (docs/model.md §12) has no switch")
         if profiles and graph is None:
             from endoforce.meridian.stage import meridian_forces
 
             run = meridian_forces(params, profiles, selection=selection, voxel_nm=voxel_nm,
-                                  bands=bands, seed=seed, progress=progress, **deep)
+                                  bands=bands, seed=seed, halves=halves, progress=progress, **deep)
             result = ForcesRun(balance=None, profile_files=tuple(str(p) for p in profiles),
                                selection=selection, fm_from="spline", any_depth=run,
                                elapsed_s=time.perf_counter() - t0)
@@ -127,6 +135,7 @@ def forces(params: Params | None = None, *, profiles: Sequence[str | Path] | Non
                 result.write(out_dir, figures=figures, vtk=vtk, progress=progress)
             return result
         pset, mean = graph or (None, None)
+        mean = mean if halves is None else pset.mean(halves)
         if mean is not None:
             for skipped in mean.skipped:
                 progress(f"skipped {skipped}")
@@ -140,16 +149,18 @@ def forces(params: Params | None = None, *, profiles: Sequence[str | Path] | Non
             progress(f"forces: {wall} wall, f_M form {membrane_form}, f_M from {fm_from}")
             balance = compute_forces(params, shape=shape, wall=wall,
                                      membrane_form=membrane_form,
-                                     membrane_shape=membrane_shape, wall_options=wall_options)
+                                     membrane_shape=membrane_shape, wall_options=wall_options,
+                                     **switches)
             progress(f"F_A = {balance.F_A_pN:.0f} pN, R_W = {balance.R_W_nm:.2f} nm, net "
                      f"residual {balance.net_force_residual:.2e}, delta "
                      f"{balance.delta_nm:.3f} nm")
             if figures and spring_comparison and wall == "continuum":
                 spring = compute_forces(params, shape=shape, wall="spring",
                                         membrane_form=membrane_form,
-                                        membrane_shape=membrane_shape)
+                                        membrane_shape=membrane_shape, **switches)
         any_depth = None
-        if not paper_stage or (fm_from == "gaussian" and membrane_form == "full"):
+        if not paper_stage or (fm_from == "gaussian" and membrane_form == "full"
+                               and all(switches.values())):
             any_depth = _graph_any_depth(params, shape, balance, pset, bands, seed, deep,
                                          progress)
     result = ForcesRun(balance=balance, mean_profile=mean,

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from endoforce.bootstrap import BAND_PERCENTILES, bootstrap_draws, percentile_band
 from endoforce.meridian.balance import MeridianBalance, meridian_balance
 from endoforce.params import Params
 from endoforce.results import Progress, Status, quiet, worst_status
@@ -23,8 +24,6 @@ from endoforce.tracings import ProfileError, TracedProfile
 if TYPE_CHECKING:
     from endoforce.meridian.ingest import MeanMeridian, MeridianSet
 
-#: Percentiles of a bootstrap band (docs/model.md §12.7).
-BAND_PERCENTILES = (5.0, 95.0)
 #: The scalars that get bands, and their summary.json names.
 BAND_KEYS = {"F_A_pN": "F_A_band_pN", "F_axial_pN": "F_axial_band_pN",
              "F_axial_res_pN": "F_axial_res_band_pN"}
@@ -56,16 +55,15 @@ class Bands:
 
 def bootstrap_bands(n_halves: int, draw: Callable[[np.ndarray], dict[str, float]],
                     n_draws: int, seed: int = 0) -> Bands:
-    """Resample ``n_halves`` halves with replacement ``n_draws`` times; ``draw(indices)`` gives
-    the scalars of one resample. A draw that fails (a resample with no pulling region, ...) is
-    counted and left out, never silently replaced."""
-    rng = np.random.default_rng(seed)
+    """Resample ``n_halves`` halves with replacement ``n_draws`` times
+    (:func:`endoforce.bootstrap.bootstrap_draws`, the draws of a bootstrap study too);
+    ``draw(indices)`` gives the scalars of one resample. A draw that fails (a resample with no
+    pulling region, ...) is counted and left out, never silently replaced."""
     values: dict[str, list[float]] = {k: [] for k in BAND_KEYS}
     errors: list[str] = []
-    for _ in range(n_draws):
-        idx = rng.integers(0, n_halves, n_halves)
+    for one in bootstrap_draws(n_halves, n_draws, seed):
         try:
-            got = draw(idx)
+            got = draw(np.asarray(one.halves, dtype=int))
         except (ValueError, ArithmeticError) as exc:
             errors.append(f"{type(exc).__name__}: {exc}")
             continue
@@ -74,9 +72,8 @@ def bootstrap_bands(n_halves: int, draw: Callable[[np.ndarray], dict[str, float]
     samples = {k: np.asarray(v, float) for k, v in values.items()}
     bands = {}
     for k, name in BAND_KEYS.items():
-        x = samples[k][np.isfinite(samples[k])]
-        if x.size:
-            lo, hi = np.percentile(x, BAND_PERCENTILES)
+        if np.isfinite(samples[k]).any():
+            lo, hi = percentile_band(samples[k], BAND_PERCENTILES)
             bands[name] = (float(lo), float(hi))
     return Bands(bands, samples, n_draws, len(errors), tuple(errors[:5]))
 
@@ -140,7 +137,7 @@ def meridian_forces(params: Params | None,
                     selection: str | None = None, voxel_nm: float | None = None,
                     wall: str = "continuum", coat: str = "flat", direction: str = "normal",
                     coat_along: str = "arc", bands: int = 0, seed: int = 0,
-                    smoothing: float | None = None,
+                    smoothing: float | None = None, halves: Sequence[int] | None = None,
                     wall_options: dict[str, Any] | None = None,
                     progress: Progress = quiet) -> MeridianRun:
     """Required actin force on traced membranes of any depth (docs/model.md §12).
@@ -155,16 +152,18 @@ def meridian_forces(params: Params | None,
     bands : bootstrap draws over the halves for the 5-95 % bands (0: none).
     seed : seed of the bootstrap draws.
     smoothing : fixed smoothing weight of the meridian fit, nm^2 (default chosen by GCV).
+    halves : indices into the loaded halves (a bootstrap draw of a study point, repeats
+        allowed; :meth:`MeridianSet.mean`, at the full set's smoothing weight); default all.
     """
     from endoforce.meridian.ingest import MeridianSet, load_meridians
 
     t0 = time.perf_counter()
     params = Params() if params is None else params
-    halves = profiles if isinstance(profiles, MeridianSet) else load_meridians(
+    loaded = profiles if isinstance(profiles, MeridianSet) else load_meridians(
         profiles, voxel_nm=voxel_nm, selection=selection)
-    for skipped in halves.skipped:
+    for skipped in loaded.skipped:
         progress(f"skipped {skipped}")
-    mean = halves.mean(smoothing=smoothing)
+    mean = loaded.mean(halves, smoothing=smoothing)
     m = mean.meridian
     neck = "" if m.neck_radius_nm is None else f", neck radius {m.neck_radius_nm:.1f} nm"
     progress(f"mean meridian: {len(mean.halves)} halves, depth {m.depth_nm:.1f} nm{neck}, "
@@ -177,17 +176,17 @@ def meridian_forces(params: Params | None,
              f"{balance.F_axial_pN:.1f} pN (resultant {balance.F_axial_res_pN:.1f} pN)")
     band = None
     if bands:
-        progress(f"bands: {bands} bootstrap draws over {len(halves.halves)} halves")
+        progress(f"bands: {bands} bootstrap draws over {len(loaded.halves)} halves")
 
         def draw(idx: np.ndarray) -> dict[str, float]:
-            b = meridian_balance(halves.mean(idx, smoothing=mean.smoothing).meridian, params,
+            b = meridian_balance(loaded.mean(idx, smoothing=mean.smoothing).meridian, params,
                                  **options)
             return {"F_A_pN": b.F_A_pN, "F_axial_pN": b.F_axial_pN,
                     "F_axial_res_pN": b.F_axial_res_pN}
 
-        band = bootstrap_bands(len(halves.halves), draw, bands, seed)
+        band = bootstrap_bands(len(loaded.halves), draw, bands, seed)
         if band.n_failed:
             progress(f"bands: {band.n_failed} of {bands} draws failed ({band.errors[0]})")
     return MeridianRun(balance=balance, mean=mean, bands=band,
-                       sources=tuple(str(s) for s in halves.sources),
+                       sources=tuple(str(s) for s in loaded.sources),
                        elapsed_s=time.perf_counter() - t0)
