@@ -186,6 +186,7 @@ def sites(
     coat: CoatOpt = CoatChoice.flat,
     force_direction: DirectionOpt = DirectionChoice.normal,
     coat_along: CoatAlongOpt = CoatAlongChoice.arc,
+    profile_fit: ProfileFitOpt = ProfileFitChoice.auto,
     bands: BandsOpt = 0,
     seed: SeedOpt = 0,
     workers: WorkersOpt = None,
@@ -194,16 +195,16 @@ def sites(
     set_: SetOpt = None,
     params_file: ParamsFileOpt = None,
 ) -> None:
-    """The required force of many traced sites of any depth (docs/model.md §12), one record a
-    site, resumable: sites.csv (site, depth, neck radius, F_A, F_axial, R_W, bands) and
-    sites.png (force against depth) in --out. Re-running skips the finished sites."""
+    """The required force of many traced sites (docs/model.md §12), each as `endoforce forces`,
+    one record a site, resumable: sites.csv (site, depth, neck radius, F_A, F_axial, R_W, bands)
+    and sites.png (force against depth) in --out. Re-running skips the finished sites."""
     from endoforce.sites import run_sites
 
     params = _guarded(load_params, set_, params_file)
     result = _guarded(run_sites, files, out, params, voxel_nm=voxel_nm, scheduler=scheduler,
                       n_workers=workers, figures=figures, wall=wall.value, coat=coat.value,
                       direction=force_direction.value, coat_along=coat_along.value,
-                      bands=bands, seed=seed)
+                      profile_fit=profile_fit.value, bands=bands, seed=seed)
     console.print(escape(result.describe()), soft_wrap=True)
     if result.n_ok == 0:
         raise typer.Exit(3)

@@ -1,11 +1,13 @@
 """Many traced endocytic sites at once: ``endoforce sites`` (docs/model.md §12 and §10).
 
 One site is one traced file, or one object of an IMOD model that holds several. Every site goes
-through the any-depth forces stage (:func:`endoforce.meridian.stage.meridian_forces`) as one
-point on the study runner (:func:`endoforce.study.runner.run_points`: Dask, resumable, one JSON
-record per site in ``points/``), and the records are assembled into ``sites.csv`` (one row a
-site) and ``sites.png`` (total force against depth, with bootstrap bands). A site that fails is
-a row with status ``failed`` and its error; the others are unaffected.
+through the forces stage of ``endoforce forces`` (:func:`endoforce.stages.forces`: the paper's
+graph balance or the any-depth one, as that command decides, so a site and ``endoforce forces``
+on its file give the same numbers) as one point on the study runner
+(:func:`endoforce.study.runner.run_points`: Dask, resumable, one JSON record per site in
+``points/``), and the records are assembled into ``sites.csv`` (one row a site) and
+``sites.png`` (total force against depth, with bootstrap bands). A site that fails is a row
+with status ``failed`` and its error; the others are unaffected.
 """
 
 from __future__ import annotations
@@ -29,7 +31,10 @@ SITE_COLUMNS = ("site", "file", "object", "status", "depth_nm", "neck_radius_nm"
                 "F_A_band_lo_pN", "F_A_band_hi_pN", "F_axial_band_lo_pN", "F_axial_band_hi_pN",
                 "F_axial_res_band_lo_pN", "F_axial_res_band_hi_pN", "elapsed_s", "error")
 #: Version of a site record's identity; bump when a change alters results.
-SITE_SCHEMA_VERSION = 1
+#: 2: sites run ``endoforce.stages.forces`` (a graph site gets the paper's balance).
+SITE_SCHEMA_VERSION = 2
+#: Site options (``endoforce sites``) -> keywords of :func:`endoforce.stages.forces`.
+_FORCES_KEYWORDS = {"direction": "force_direction"}
 
 
 @dataclass(frozen=True)
@@ -93,19 +98,24 @@ def site_points(files: Sequence[str | Path], params: Params, *, voxel_nm: float 
 
 
 def analyse_site(point: SitePoint) -> dict[str, Any]:
-    """The any-depth forces of one site (runs in a worker): outputs and curves along s."""
-    from endoforce.meridian.stage import meridian_forces, site_profiles
+    """The forces of one site (runs in a worker): :func:`endoforce.stages.forces`, the function
+    of ``endoforce forces``, with the site's options; outputs and curves along s."""
+    from endoforce import stages
+    from endoforce.meridian.stage import site_profiles
 
-    opts = dict(point.options)
+    opts = {_FORCES_KEYWORDS.get(k, k): v for k, v in point.options}
     voxel_nm = opts.pop("voxel_nm", None)
     sources = site_profiles(point.profiles, point.object_id, voxel_nm)
-    run = meridian_forces(point.params, sources, **opts)
-    b = run.balance
-    outputs = {k: v for k, v in run.summary().items() if k in SITE_COLUMNS or
+    run = stages.forces(point.params, profiles=sources, voxel_nm=voxel_nm, figures=False,
+                        spring_comparison=False, **opts)
+    summary = run.summary()
+    outputs = {k: v for k, v in summary.items() if k in SITE_COLUMNS or
                k.endswith("_band_pN") or k == "forces_status"}
-    outputs["n_halves"] = len(run.mean.halves)
-    curves = {"s_nm": b.meridian.s_nm, "r_nm": b.meridian.r_nm, "z_nm": b.meridian.z_nm,
-              "f_A_z_mpa": b.state.f_A_z_mpa, "f_A_n_mpa": b.state.f_A_n_mpa}
+    outputs["n_halves"] = summary.get("halves_used")
+    curves = {}
+    if run.any_depth is not None:
+        cols = run.any_depth.balance.columns()
+        curves = {k: cols[k] for k in ("s_nm", "r_nm", "z_nm", "f_A_z_mpa", "f_A_n_mpa")}
     return {"outputs": outputs, "curves": curves}
 
 
@@ -139,8 +149,8 @@ def run_sites(files: Sequence[str | Path], out_dir: str | Path, params: Params |
     params : model parameters (default the baseline).
     voxel_nm : voxel size of IMOD coordinates, nm.
     scheduler, n_workers : as :func:`endoforce.study.run_study` ("synchronous" runs here).
-    options : the forces options of :func:`endoforce.meridian.stage.meridian_forces`
-        (wall, coat, direction, coat_along, bands, seed, selection).
+    options : the forces options of :func:`endoforce.stages.forces` (wall, coat, direction
+        (its ``force_direction``), coat_along, profile_fit, bands, seed, selection).
     """
     from endoforce.study.runner import run_points
 

@@ -53,6 +53,11 @@ class TracedProfile:
     x_nm: np.ndarray
     z_nm: np.ndarray
 
+    def __str__(self) -> str:
+        # its id, where a message or a summary names its source (an in-memory profile of a
+        # site, endoforce.sites), not the coordinate arrays
+        return self.profile_id
+
 
 @dataclass(frozen=True)
 class SkippedContour:
