@@ -278,17 +278,20 @@ def test_growth_stage_grows_the_tanh_profile_to_the_required_peak_pull(tmp_path,
         load_study(dict(spec, growth={"h_face": 4.0}))
 
 
-def test_forces_options_reach_compute_forces(tmp_path, monkeypatch):
+def test_forces_options_reach_the_forces_stage(tmp_path, monkeypatch):
+    """A point runs endoforce.stages.forces (the function of `endoforce forces`) with its
+    [forces] options; the mesh options go to the continuum wall only."""
     import endoforce.balance as balance
+    import endoforce.stages as stages
 
     seen = []
-    real = balance.compute_forces
+    real = stages.forces
 
     def spy(params, **kwargs):
         seen.append(kwargs)
         return real(params, **{k: v for k, v in kwargs.items() if k != "wall_options"})
 
-    monkeypatch.setattr(balance, "compute_forces", spy)
+    monkeypatch.setattr(stages, "forces", spy)
     spec = {"study": {"name": "m", "wall": "continuum"},
             "forces": {"include_coat": False, "h_contact_nm": 0.5, "order": 3},
             "vary": {"wall": ["continuum", "spring"]}}
@@ -296,9 +299,10 @@ def test_forces_options_reach_compute_forces(tmp_path, monkeypatch):
                         balance.solve_spring_wall(shape, params, r_nm))
     res = run_study(spec, tmp_path / "out", scheduler="synchronous", progress=False)
     assert res.n_ok == 2, res.failures
-    assert seen[0] == {"wall": "continuum", "include_coat": False,
+    common = {"figures": False, "spring_comparison": False, "include_coat": False}
+    assert seen[0] == {"wall": "continuum", **common,
                        "wall_options": {"h_contact_nm": 0.5, "order": 3}}
-    assert seen[1] == {"wall": "spring", "include_coat": False}  # mesh options: continuum only
+    assert seen[1] == {"wall": "spring", **common}  # mesh options: continuum only
 
 
 def test_spring_factor_reaches_the_spring_bed_only(tmp_path):

@@ -24,9 +24,11 @@ def tomo14_study(**study):
                       "voxel_nm": 1.0, **study}}
 
 
-def test_sweep_over_a_real_imod_tracing_gives_the_direct_forces(tmp_path):
+def test_sweep_with_the_gaussian_fit_gives_the_papers_graph_forces(tmp_path):
+    """[forces] profile_fit = "gaussian" forces the paper's Gaussian graph (docs/model.md §2) on
+    the ~100 nm deep pit: the study is then compute_forces on the traced profiles."""
     spec = dict(tomo14_study(outputs=["F_A_pN", "R_W_nm", "A_nm", "beta_per_nm2"]),
-                vary={"P0": [0.5, 1.0]})
+                forces={"profile_fit": "gaussian"}, vary={"P0": [0.5, 1.0]})
     res = run_study(spec, tmp_path / "out", scheduler="synchronous", progress=False)
     assert res.n_ok == 2, res.failures
     rows = list(csv.DictReader(open(res.results_csv)))
@@ -37,8 +39,15 @@ def test_sweep_over_a_real_imod_tracing_gives_the_direct_forces(tmp_path):
 
 
 def test_bootstrap_over_a_real_imod_tracing_resamples_the_loaders_halves(tmp_path):
+    """A bootstrap draws from the halves of the loader the forces stage uses: the graph
+    loader's with the Gaussian fit, the meridian loader's on the any-depth path."""
+    from endoforce.meridian.ingest import load_meridians
+
+    auto = dict(tomo14_study(mode="bootstrap"), bootstrap={"samples": 3, "seed": 1})
+    n_meridian = len(load_meridians([TOMO14], voxel_nm=1.0).halves)
+    assert n_meridian == 46 and load_study(auto).points()[0].halves == tuple(range(46))
     spec = dict(tomo14_study(mode="bootstrap", outputs=["F_A_pN", "beta_per_nm2"]),
-                bootstrap={"samples": 3, "seed": 1})
+                forces={"profile_fit": "gaussian"}, bootstrap={"samples": 3, "seed": 1})
     points = load_study(spec).points()
     n = len(load_profiles(TOMO14, voxel_nm=1.0).halves)
     assert n == 58 and points[0].halves == tuple(range(n))
@@ -76,9 +85,19 @@ def test_voxel_size_needs_a_profiles_file():
 def test_outputs_table_is_derived_from_the_stage_declarations():
     declared = {name: (unit, s.name) for s in STAGES for name, unit in s.outputs}
     assert declared == OUTPUTS
-    summary = compute_forces(Params(), wall="spring").summary()
+    from endoforce import stages
+
+    graph = stages.forces(Params(), wall="spring", figures=False).summary()
+    deep = stages.forces(Params(), profiles=[TOMO14], voxel_nm=1.0, wall="spring",
+                         figures=False).summary()
     forces = next(s for s in STAGES if s.name == "forces")
-    assert all(isinstance(summary[name], (int, float)) for name, _ in forces.outputs)
+    # every declared output is a number of one of the two summaries (neck_radius_nm: of a
+    # membrane with a neck), and every number of them but the timings is declared
+    numbers = {k for d in (graph, deep) for k, v in d.items()
+               if isinstance(v, (int, float)) and not isinstance(v, bool)}
+    declared = {name for name, _ in forces.outputs}
+    assert declared - numbers == {"neck_radius_nm"}
+    assert {k for k in numbers - declared if not k.endswith("_elapsed_s")} == set()
 
 
 def test_study_messages_keep_table_names_as_literal_text():

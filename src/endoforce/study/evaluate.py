@@ -1,5 +1,6 @@
-"""The default point function of a study: forces (docs/model.md §2–6), optionally one forward
-growth simulation (docs/model.md §7) and the inversion (docs/model.md §8), as numbers and curves.
+"""The default point function of a study: forces (docs/model.md §2–6, §12), optionally one
+forward growth simulation (docs/model.md §7) and the inversion (docs/model.md §8), as numbers
+and curves.
 
 It runs in Dask worker processes: it takes everything from its :class:`StudyPoint` argument and
 keeps no state between calls.
@@ -7,15 +8,17 @@ keeps no state between calls.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 
-from endoforce import balance
-from endoforce.balance import ForceBalance, forces_grid
-from endoforce.profile import load_profiles
-from endoforce.study.schema import CURVE_STEP_NM, StudyPoint
+from endoforce import stages
+from endoforce.balance import forces_grid
+from endoforce.forces_run import ForcesRun
+from endoforce.study.schema import ARC_CURVES, CURVE_STEP_NM, StudyPoint
 from endoforce.study.stages import (
+    GRAPH_STAGES,
     INVERT,
     INVERT_KWARGS,
     SPRING_OPTIONS,
@@ -27,15 +30,25 @@ from endoforce.study.stages import (
 def evaluate_point(point: StudyPoint) -> dict[str, Any]:
     """Run one study point; returns {"outputs": {name: number}, "curves": {name: list}}.
 
-    Curves are stored for every point on a CURVE_STEP_NM grid (small point files), so that the
-    paper's curve figures can be overlaid per point (docs/studies.md): f_A(r) and f_W + P0
-    always, the fitted g(r) when the inversion runs; bootstrap samples add the
-    linear-growth-theory profile g_lgt(r) (docs/model.md §8, cheap) for their bands.
+    The outputs are the numbers of the forces summary.json (``ForcesRun.summary()``, the same
+    as ``endoforce forces`` writes). Curves are stored for every point on a CURVE_STEP_NM grid
+    (small point files), so that the paper's curve figures can be overlaid per point
+    (docs/studies.md): on a graph f_A(r) and f_W + P0, the fitted g(r) when the inversion runs,
+    and for bootstrap samples the linear-growth-theory profile g_lgt(r) (docs/model.md §8,
+    cheap); on the any-depth balance (a membrane that folds back, docs/model.md §12) the
+    meridian r(s), z(s) and f_A . e_z, f_A . n along the arc length s instead.
     """
-    params = point.params
-    forces = run_forces(point)
-    outputs = _numbers(forces.summary())
-    r = curve_grid(params.R_A)
+    run = run_forces(point)
+    outputs = _numbers(run.summary())
+    if run.balance is None:
+        if any(s in point.run for s in GRAPH_STAGES):
+            raise ValueError(f"{_site(point)}: the stages {', '.join(GRAPH_STAGES)} need the "
+                             "radial required force f_A(r) of a graph profile (docs/model.md "
+                             "§6); this membrane took the any-depth balance (§12: it folds back "
+                             "or is too steep for a graph), which has none")
+        return {"outputs": outputs, "curves": arc_curves(run)}
+    forces = run.balance
+    r = curve_grid(point.params.R_A)
     curves: dict[str, Any] = {
         "r_nm": r, "f_A_mpa": np.interp(r, forces.r_nm, forces.f_A_mpa),
         "fW_plus_P0_mpa": np.interp(r, forces.r_nm, forces.f_W_mpa + forces.P0_mpa)}
@@ -61,9 +74,10 @@ def evaluate_point(point: StudyPoint) -> dict[str, Any]:
     return {"outputs": outputs, "curves": curves}
 
 
-def run_forces(point: StudyPoint) -> ForceBalance:
-    """The forces stage of a point (docs/model.md §2-6): the traced profiles, if any, go through
-    the one profile loader (the point's halves: a bootstrap draw), then compute_forces."""
+def run_forces(point: StudyPoint) -> ForcesRun:
+    """The forces stage of a point: ``endoforce.stages.forces``, the function of ``endoforce
+    forces`` (docs/model.md §2-6, §12), on the point's traced profiles and halves (a bootstrap
+    draw), with its [forces] options; no files, no figures."""
     options: dict[str, Any] = dict(point.forces_options)
     wall_options = {k: options.pop(k) for k in WALL_OPTIONS if k in options}
     spring_options = {k: options.pop(k) for k in SPRING_OPTIONS if k in options}
@@ -72,11 +86,28 @@ def run_forces(point: StudyPoint) -> ForceBalance:
     if spring_options and point.wall == "spring":
         options["wall_options"] = spring_options
     if point.profiles is not None:
-        profile_set = load_profiles(point.profiles, voxel_nm=point.voxel_nm,
-                                    selection=point.selection)
-        options["profiles"] = profile_set.mean(point.halves)
+        options.update(profiles=[point.profiles], selection=point.selection,
+                       voxel_nm=point.voxel_nm, halves=point.halves)
     # Looked up on the module at call time, so that a test may stand in for it.
-    return balance.compute_forces(point.params, wall=point.wall, **options)
+    return stages.forces(point.params, wall=point.wall, figures=False,
+                         spring_comparison=False, **options)
+
+
+def arc_curves(run: ForcesRun) -> dict[str, np.ndarray]:
+    """The curves of an any-depth point along the arc length s (CURVE_STEP_NM steps): the
+    meridian r(s), z(s) and the actin force's axial and normal components (docs/model.md §12)."""
+    cols = run.columns()
+    s_nm = np.asarray(cols["s_nm"], dtype=float)
+    s = np.linspace(0.0, s_nm[-1], max(2, math.ceil(s_nm[-1] / CURVE_STEP_NM)) + 1)
+    return {"s_nm": s, **{name: np.interp(s, s_nm, np.asarray(cols[name], dtype=float))
+                          for name in ARC_CURVES}}
+
+
+def _site(point: StudyPoint) -> str:
+    """The point's membrane in words, for its errors."""
+    coords = ", ".join(f"{k}={v!r}" for k, v in point.coords)
+    what = point.profiles or "the Gaussian of the parameters"
+    return f"point {point.index} ({coords}), profiles {what}"
 
 
 def run_growth(forces: Any, options: dict[str, Any]) -> dict[str, float]:

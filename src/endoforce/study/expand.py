@@ -11,10 +11,8 @@ import itertools
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
+from endoforce.bootstrap import bootstrap_draws
 from endoforce.params import ParameterError, Params
-from endoforce.profile import load_profiles
 from endoforce.study.schema import SETTING_NAMES, BootstrapSpec, StudyError, StudyPoint
 
 
@@ -55,27 +53,37 @@ def bootstrap_points(template: StudyPoint, bootstrap: BootstrapSpec,
 
     ``n_halves`` is the number of selected halves (:func:`count_halves`; 0 without traced
     profiles); each sample draws that many of them with replacement when
-    ``bootstrap.resample_halves``, and its sampled parameters uniformly in their ranges.
+    ``bootstrap.resample_halves``, and its sampled parameters uniformly in their ranges, by
+    :func:`endoforce.bootstrap.bootstrap_draws` (the draws of ``endoforce forces --bands``).
+    A point stores its drawn halves sorted (the mean does not depend on their order).
     """
-    rng = np.random.default_rng(bootstrap.seed)
     all_halves = tuple(range(n_halves)) if n_halves else None
     points = [dataclasses.replace(template, index=0, coords=(("sample", -1),),
                                   halves=all_halves, sample=-1)]
     base: Params = template.params
-    for i in range(bootstrap.samples):
-        halves = all_halves
-        if bootstrap.resample_halves and n_halves:
-            halves = tuple(int(j) for j in np.sort(rng.integers(0, n_halves, size=n_halves)))
-        changes = {n: float(rng.uniform(lo, hi)) for n, lo, hi in bootstrap.sample_ranges}
+    draws = bootstrap_draws(n_halves if bootstrap.resample_halves else 0, bootstrap.samples,
+                            bootstrap.seed, bootstrap.sample_ranges)
+    for i, draw in enumerate(draws):
+        halves = all_halves if draw.halves is None else tuple(sorted(draw.halves))
         points.append(dataclasses.replace(template, index=i + 1, coords=(("sample", i),),
-                                          params=base.replace(**changes), halves=halves,
+                                          params=base.replace(**draw.params), halves=halves,
                                           sample=i))
     return points
 
 
-def count_halves(profiles: str, selection: str | None, voxel_nm: float | None) -> int:
-    """Number of halves the profile loader selects from ``profiles`` (docs/model.md §2)."""
-    return len(load_profiles(profiles, voxel_nm=voxel_nm, selection=selection).halves)
+def count_halves(profiles: str, selection: str | None, voxel_nm: float | None,
+                 profile_fit: str = "auto") -> int:
+    """Number of halves the forces stage (``endoforce.stages.forces``) loads from ``profiles``:
+    the graph loader's (docs/model.md §2) or the meridian loader's (§12.1), as ``profile_fit``
+    and the tracing decide; a point's ``halves`` index that set."""
+    # the stage's own choice of loader, so that the two cannot disagree
+    from endoforce.meridian.ingest import load_meridians
+    from endoforce.stages import _graph_profiles
+
+    graph = _graph_profiles([profiles], voxel_nm, selection, profile_fit)
+    if graph is not None:
+        return len(graph[0].halves)
+    return len(load_meridians([profiles], voxel_nm=voxel_nm, selection=selection).halves)
 
 
 def file_sha256(path: str | Path) -> str:

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from endoforce.balance import WALL_MODELS
+from endoforce.choices import FORCES_WALLS
 from endoforce.params import ParameterError, Params, describe, names, parse_value
 from endoforce.profile import ProfileError, load_profiles, selections
 from endoforce.study.schema import (
@@ -26,7 +26,14 @@ from endoforce.study.schema import (
     StudyError,
 )
 from endoforce.study.spec import StudySpec
-from endoforce.study.stages import OUTPUTS, RUN_STAGES, STAGES, did_you_mean, no_unknown
+from endoforce.study.stages import (
+    OUTPUTS,
+    RUN_STAGES,
+    STAGES,
+    check_graph_stages,
+    did_you_mean,
+    no_unknown,
+)
 
 _TOP_TABLES = ("study", "base", "vary", *RUN_STAGES, "bootstrap", "cluster")
 _STUDY_KEYS = ("name", "description", "reproduces", "run", "wall", "selection", "profiles",
@@ -205,6 +212,8 @@ def _parse(data: dict[str, Any], where: str, folder: Path, src: str | None) -> S
             _scalars_only(table, where, st.name)
         st.check_options(table, where)
         options[st.name] = tuple(table.items())
+    walls = [v for n, values in vary_items if n == "wall" for v in values] or [wall]
+    check_graph_stages(run_t, dict(options["forces"]), walls, where)
     cluster_table = _table(data, "cluster", where)
     _scalars_only(cluster_table, where, "cluster")
 
@@ -283,7 +292,8 @@ def known_selections() -> tuple[str, ...]:
 
 
 def _check_setting(name: str, value: Any, where: str) -> None:
-    allowed = WALL_MODELS if name == "wall" else known_selections()
+    # the walls of `endoforce forces` (docs/model.md §5, and none for wall-free cells, §12.6)
+    allowed = FORCES_WALLS if name == "wall" else known_selections()
     if not isinstance(value, str) or value not in allowed:
         raise StudyError(f"{where}: {name}={value!r} is not one of {', '.join(allowed)}")
 

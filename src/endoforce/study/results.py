@@ -2,7 +2,9 @@
 
 Parameters become coordinates with their units as attributes (docs/model.md §1); outputs carry
 their units too. A bootstrap study also gets percentile bands of its outputs and of the curves
-f_A(r) and g(r) (``bands.json``, ``bands_curves.csv`` and the ``*_band`` variables).
+f_A(r) and g(r) (``bands.json``, ``bands_curves.csv`` and the ``*_band`` variables). Points on
+the any-depth balance (docs/model.md §12) store their curves along the arc length s; they go on
+a coordinate ``s_nm`` (:data:`ARC_CURVES`) beside the radial ones.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from endoforce.bootstrap import percentile_band
 from endoforce.params import describe
 from endoforce.study.parse import load_study
 from endoforce.study.schema import StudyPoint
@@ -26,6 +29,8 @@ RESULTS_CSV = "results.csv"
 RESULTS_NC = "results.nc"
 BANDS_JSON = "bands.json"
 BANDS_CSV = "bands_curves.csv"
+#: The curve bands of any-depth samples, along the arc length s.
+BANDS_ARC_CSV = "bands_curves_s.csv"
 #: Curves a bootstrap point may carry, with units.
 CURVES = {"f_A_mpa": "MPa", "g_lgt": "1", "g": "1"}
 #: Curves of grid and zip points (``endoforce.study.evaluate``), with units: in results.nc on
@@ -35,6 +40,19 @@ POINT_CURVES = {"f_A_mpa": "MPa", "fW_plus_P0_mpa": "MPa", "g": "1"}
 CURVE_DESCRIPTIONS = {"f_A_mpa": "required actin force f_A(r), > 0 pushing",
                       "fW_plus_P0_mpa": "wall reaction plus turgor, f_W(r) + P0",
                       "g": "fitted growth profile g(R), normalised (min 0, max 1)"}
+#: Curves of points on the any-depth balance, along the arc length s (results.nc coordinate
+#: ``s_nm``): dataset name -> (name in the point record, unit, description).
+ARC_CURVES = {
+    "meridian_r_nm": ("r_nm", "nm", "meridian radius r(s)"),
+    "meridian_z_nm": ("z_nm", "nm", "meridian height z(s)"),
+    "f_A_z_mpa": ("f_A_z_mpa", "MPa", "axial component of the actin force f_A . e_z(s)"),
+    "f_A_n_mpa": ("f_A_n_mpa", "MPa", "normal component of the actin force f_A . n(s)"),
+}
+
+
+def is_arc_record(record: dict[str, Any] | None) -> bool:
+    """Whether a finished point stored its curves along the arc length s (any depth)."""
+    return is_finished(record) and "s_nm" in record.get("curves", {})
 
 
 def unit_of(name: str) -> str:
@@ -148,34 +166,63 @@ def to_dataset(spec: StudySpec, points: list[StudyPoint],
             ds[name].attrs["units"] = CURVES.get(base) or unit_of(base)
         elif base in POINT_CURVES:
             ds[name].attrs["units"] = POINT_CURVES[base]
+        elif base in ARC_CURVES:
+            ds[name].attrs["units"] = ARC_CURVES[base][1]
     if "elapsed_s" in ds:
         ds["elapsed_s"].attrs["units"] = "s"
-    if "r_nm" in ds.coords:
-        ds["r_nm"].attrs["units"] = "nm"
+    for coord in ("r_nm", "s_nm"):
+        if coord in ds.coords:
+            ds[coord].attrs["units"] = "nm"
     return ds
 
 
 def _with_point_curves(ds: Any, records: list[dict[str, Any] | None], dims: list[str],
                        shape: tuple[int, ...]) -> Any:
     """Add the stored curves of grid/zip points on a coordinate r_nm (the longest stored grid:
-    a point with a smaller R_A is NaN beyond its own); curves no point stored are left out."""
-    finished = [r for r in records if is_finished(r) and r.get("curves", {}).get("r_nm")]
-    if not finished:
-        return ds
-    r_ref = max((np.asarray(r["curves"]["r_nm"], dtype=float) for r in finished),
-                key=lambda r: (r[-1], r.size))
-    ds = ds.assign_coords(r_nm=r_ref)
-    for name, unit in POINT_CURVES.items():
-        mat = np.full((len(records), r_ref.size), np.nan)
-        have = False
-        for i, rec in enumerate(records):
-            curve = _curve(rec, name, r_ref)
-            if curve is not None:
-                mat[i], have = curve, True
-        if have:
-            ds[name] = ([*dims, "r_nm"], mat.reshape(*shape, r_ref.size))
-            ds[name].attrs.update(units=unit, long_name=CURVE_DESCRIPTIONS[name])
+    a point with a smaller R_A is NaN beyond its own), and those of any-depth points on s_nm;
+    curves no point stored are left out."""
+    r_ref = _longest_grid(records, "r_nm")
+    if r_ref is not None:
+        ds = ds.assign_coords(r_nm=r_ref)
+        for name, unit in POINT_CURVES.items():
+            mat = _curve_rows(records, range(len(records)), name, r_ref, "r_nm")
+            if mat is not None:
+                ds[name] = ([*dims, "r_nm"], mat.reshape(*shape, r_ref.size))
+                ds[name].attrs.update(units=unit, long_name=CURVE_DESCRIPTIONS[name])
+    s_ref = _longest_grid(records, "s_nm")
+    if s_ref is not None:
+        ds = ds.assign_coords(s_nm=s_ref)
+        for name, (stored, unit, text) in ARC_CURVES.items():
+            mat = _curve_rows(records, range(len(records)), stored, s_ref, "s_nm")
+            if mat is not None:
+                ds[name] = ([*dims, "s_nm"], mat.reshape(*shape, s_ref.size))
+                ds[name].attrs.update(units=unit, long_name=text)
     return ds
+
+
+def _longest_grid(records: list[dict[str, Any] | None], x: str,
+                  rows: list[int] | None = None) -> np.ndarray | None:
+    """The longest stored curve grid ``x`` ("r_nm" of graph points, "s_nm" of any-depth
+    points) among the finished records (of ``rows``), or None."""
+    chosen = [records[i] for i in (range(len(records)) if rows is None else rows)]
+    grids = [np.asarray(r["curves"][x], dtype=float) for r in chosen
+             if is_finished(r) and r.get("curves", {}).get(x) and
+             (x == "s_nm" or not is_arc_record(r))]
+    return max(grids, key=lambda g: (g[-1], g.size)) if grids else None
+
+
+def _curve_rows(records: list[dict[str, Any] | None], rows: Any, name: str, ref: np.ndarray,
+                x: str) -> np.ndarray | None:
+    """One row per record of ``rows``: its curve ``name`` on ``ref`` (NaN where it has none);
+    None when no record has the curve."""
+    rows = list(rows)
+    mat = np.full((len(rows), ref.size), np.nan)
+    have = False
+    for k, i in enumerate(rows):
+        curve = _curve(records[i], name, ref, x)
+        if curve is not None:
+            mat[k], have = curve, True
+    return mat if have else None
 
 
 def _coord_array(values: tuple[Any, ...]) -> np.ndarray:
@@ -205,26 +252,23 @@ def _bootstrap_dataset(spec: StudySpec, points: list[StudyPoint],
     for o, v in values.items():
         data[o] = ("sample", v[samples])
         data[f"{o}_nominal"] = ((), v[nominal])
-        data[f"{o}_band"] = ("percentile", _percentiles(v[samples][ok], coords["percentile"]))
-    r_ref = _curve_grid(records, nominal, samples)
-    if r_ref is not None:
-        coords["r_nm"] = r_ref
-        for c in CURVES:
-            mat = np.full((len(samples), r_ref.size), np.nan)
-            have = False
-            for row, i in enumerate(samples):
-                curve = _curve(records[i], c, r_ref)
-                if curve is not None:
-                    mat[row] = curve
-                    have = True
-            if not have:
+        data[f"{o}_band"] = ("percentile", percentile_band(v[samples][ok], coords["percentile"]))
+    # the radial curves of graph samples on r_nm, those along s of any-depth samples on s_nm
+    arc = {name: stored for name, (stored, _, _) in ARC_CURVES.items()}
+    for x, curves in (("r_nm", {c: c for c in CURVES}), ("s_nm", arc)):
+        ref = _longest_grid(records, x, [nominal, *samples])
+        if ref is None:
+            continue
+        coords[x] = ref
+        for c, stored in curves.items():
+            mat = _curve_rows(records, samples, stored, ref, x)
+            if mat is None:
                 continue
-            nom = _curve(records[nominal], c, r_ref)
-            data[c] = (("sample", "r_nm"), mat)
-            data[f"{c}_nominal"] = ("r_nm", nom if nom is not None
-                                    else np.full(r_ref.size, np.nan))
-            data[f"{c}_band"] = (("percentile", "r_nm"),
-                                 _percentiles(mat[ok], coords["percentile"], axis=0))
+            nom = _curve(records[nominal], stored, ref, x)
+            data[c] = (("sample", x), mat)
+            data[f"{c}_nominal"] = (x, nom if nom is not None else np.full(ref.size, np.nan))
+            data[f"{c}_band"] = (("percentile", x),
+                                 percentile_band(mat[ok], coords["percentile"], axis=0))
     attrs = dict(attrs, samples=bs.samples, seed=bs.seed,
                  resample=("halves" if bs.resample_halves else "none"),
                  band_percentiles=f"{bs.bands[0]:g}-{bs.bands[1]:g}",
@@ -232,31 +276,19 @@ def _bootstrap_dataset(spec: StudySpec, points: list[StudyPoint],
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
-def _percentiles(x: np.ndarray, q: np.ndarray, axis: int | None = None) -> np.ndarray:
-    if x.size == 0 or (axis is None and not np.isfinite(x).any()):
-        shape = (q.size,) if axis is None else (q.size, x.shape[1])
-        return np.full(shape, np.nan)
-    return np.nanpercentile(x, q, axis=axis if axis is not None else None)
-
-
-def _curve_grid(records: list[dict[str, Any] | None], nominal: int,
-                samples: list[int]) -> np.ndarray | None:
-    for i in [nominal, *samples]:
-        rec = records[i]
-        if is_finished(rec) and rec.get("curves", {}).get("r_nm"):
-            return np.asarray(rec["curves"]["r_nm"], dtype=float)
-    return None
-
-
-def _curve(record: dict[str, Any] | None, name: str, r_ref: np.ndarray) -> np.ndarray | None:
+def _curve(record: dict[str, Any] | None, name: str, ref: np.ndarray,
+           x: str = "r_nm") -> np.ndarray | None:
+    """A record's curve ``name`` interpolated onto ``ref`` of its grid ``x`` ("r_nm" for the
+    radial curves of a graph point, "s_nm" for those along s; an any-depth record's r_nm is a
+    curve r(s), not a grid), NaN outside the record's own grid."""
     if not is_finished(record):
         return None
     curves = record.get("curves", {})
-    if name not in curves or "r_nm" not in curves:
+    if name not in curves or x not in curves or (x == "r_nm" and is_arc_record(record)):
         return None
-    r = np.asarray(curves["r_nm"], dtype=float)
+    grid = np.asarray(curves[x], dtype=float)
     y = np.asarray([np.nan if v is None else v for v in curves[name]], dtype=float)
-    return np.interp(r_ref, r, y, left=np.nan, right=np.nan)
+    return np.interp(ref, grid, y, left=np.nan, right=np.nan)
 
 
 def _write_bands(spec: StudySpec, ds: Any, out: Path) -> None:
@@ -270,18 +302,19 @@ def _write_bands(spec: StudySpec, ds: Any, out: Path) -> None:
                                "low": float(band[0]), "median": float(band[1]),
                                "high": float(band[2])}
     write_json_atomic(out / BANDS_JSON, bands)
-    if "r_nm" not in ds.coords:
-        return
-    cols = {"r_nm": ds["r_nm"].values}
-    for c in CURVES:
-        if c in ds:
-            cols[f"{c}_nominal"] = ds[f"{c}_nominal"].values
-            cols[f"{c}_low"] = ds[f"{c}_band"].values[0]
-            cols[f"{c}_median"] = ds[f"{c}_band"].values[1]
-            cols[f"{c}_high"] = ds[f"{c}_band"].values[2]
-    table = np.column_stack(list(cols.values()))
-    np.savetxt(out / BANDS_CSV, table, delimiter=",", fmt="%.10g", comments="",
-               header=",".join(cols))
+    for x, names, path in (("r_nm", CURVES, out / BANDS_CSV),
+                           ("s_nm", ARC_CURVES, out / BANDS_ARC_CSV)):
+        if x not in ds.coords:
+            continue
+        cols = {x: ds[x].values}
+        for c in names:
+            if c in ds:
+                cols[f"{c}_nominal"] = ds[f"{c}_nominal"].values
+                cols[f"{c}_low"] = ds[f"{c}_band"].values[0]
+                cols[f"{c}_median"] = ds[f"{c}_band"].values[1]
+                cols[f"{c}_high"] = ds[f"{c}_band"].values[2]
+        table = np.column_stack(list(cols.values()))
+        np.savetxt(path, table, delimiter=",", fmt="%.10g", comments="", header=",".join(cols))
 
 
 def load_bands(out_dir: str | Path) -> dict[str, Any]:

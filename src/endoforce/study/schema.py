@@ -14,7 +14,8 @@ from typing import Any
 from endoforce.params import Params
 
 #: Version of the point record layout; part of every point key, so a layout change recomputes.
-POINT_SCHEMA_VERSION = 1
+#: 2: the forces stage is ``endoforce.stages.forces`` (any-depth outputs, curves along s).
+POINT_SCHEMA_VERSION = 2
 #: Sweep layouts.
 MODES = ("grid", "zip", "bootstrap")
 #: Wall models of docs/model.md §5.
@@ -22,8 +23,12 @@ MODES = ("grid", "zip", "bootstrap")
 SETTING_NAMES = ("wall", "selection")
 #: Default bootstrap percentiles (docs/model.md §9: 5-95% bands).
 DEFAULT_BANDS = (5.0, 95.0)
-#: Grid step on which bootstrap curves f_A(r), g(r) are stored, nm.
+#: Grid step on which a point's curves, f_A(r), g(r) or those along s, are stored, nm.
 CURVE_STEP_NM = 1.0
+#: Curves a point on the any-depth balance stores along its arc length ``s_nm`` (CURVE_STEP_NM
+#: steps) instead of the radial ones: the meridian r(s), z(s) and the actin force's axial and
+#: normal components f_A . e_z, f_A . n (docs/model.md §12).
+ARC_CURVES = ("r_nm", "z_nm", "f_A_z_mpa", "f_A_n_mpa")
 
 
 class StudyError(ValueError):

@@ -83,7 +83,8 @@ class StudySpec:
         if self.mode == "bootstrap":
             if self.bootstrap is None:
                 raise StudyError(f"{self._where}: mode 'bootstrap' needs a [bootstrap] table")
-            n_halves = (count_halves(self.profiles, self.selection, self.voxel_nm)
+            fit = dict(self.forces_options).get("profile_fit", "auto")
+            n_halves = (count_halves(self.profiles, self.selection, self.voxel_nm, fit)
                         if self.profiles else 0)
             return bootstrap_points(template, self.bootstrap, n_halves)
         return sweep_points(template, self.vary, self.mode, self._where)

@@ -13,14 +13,26 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from endoforce.choices import COAT_ALONG, COATS, FORCE_DIRECTIONS, PROFILE_FITS
 from endoforce.study.schema import StudyError
 
-#: Options of the [forces] table passed to compute_forces, with their allowed values.
+#: Options of the [forces] table passed to the forces stage (``endoforce.stages.forces``, the
+#: function of ``endoforce forces``), with their allowed values; the any-depth ones
+#: (docs/model.md §12) are the command's choices.
 FORCES_OPTIONS: dict[str, tuple[Any, ...]] = {
     "include_membrane": (True, False),
     "include_coat": (True, False),
     "membrane_form": ("full", "paper"),
+    "coat": COATS,
+    "force_direction": FORCE_DIRECTIONS,
+    "coat_along": COAT_ALONG,
+    "profile_fit": PROFILE_FITS,
 }
+#: The [forces] values of the paper's graph stage (docs/model.md §2-§6); any other value asks
+#: for the any-depth balance of §12, which has no radial f_A(r) for growth, invert, regrow.
+PAPER_FORCES = {"coat": "flat", "force_direction": "normal", "coat_along": "arc"}
+#: Stages that need the radial required force f_A(r) of a graph profile (docs/model.md §6).
+GRAPH_STAGES = ("growth", "invert", "regrow")
 #: Numeric [forces] keys passed to the continuum wall model (wall_options of compute_forces):
 #: contact-face element size and element order (docs/model.md §5: converge the mesh yourself).
 WALL_OPTIONS = {"h_contact_nm": float, "order": int}
@@ -86,9 +98,33 @@ def _check_forces(table: dict[str, Any], where: str) -> None:
             known = [*FORCES_OPTIONS, *WALL_OPTIONS, *SPRING_OPTIONS]
             raise StudyError(f"{where}: unknown key in [forces] {key!r}"
                              f"{did_you_mean(key, known)}; allowed: {', '.join(known)}")
-        if value not in FORCES_OPTIONS[key] or type(value) is not type(FORCES_OPTIONS[key][0]):
-            allowed = ", ".join(repr(v) for v in FORCES_OPTIONS[key])
-            raise StudyError(f"{where}: [forces] {key}={value!r} is not one of {allowed}")
+        allowed = FORCES_OPTIONS[key]
+        if value not in allowed or type(value) is not type(allowed[0]):
+            names = [v for v in allowed if isinstance(v, str)]
+            hint = did_you_mean(value, names) if isinstance(value, str) and names else ""
+            raise StudyError(f"{where}: [forces] {key}={value!r} is not one of "
+                             f"{', '.join(repr(v) for v in allowed)}{hint}")
+
+
+def check_graph_stages(run: Sequence[str], forces_options: Mapping[str, Any],
+                       walls: Sequence[str], where: str) -> None:
+    """Raise StudyError when ``run`` has a stage of :data:`GRAPH_STAGES` but the [forces]
+    options or a wall ask for the any-depth balance (docs/model.md §12), which has no radial
+    f_A(r) to grow or invert. A traced membrane that folds back is found only when its point
+    runs (``endoforce.study.evaluate``)."""
+    graph_stages = [s for s in run if s in GRAPH_STAGES]
+    if not graph_stages:
+        return
+    deep = [f"{k}={v!r}" for k, v in forces_options.items()
+            if k in PAPER_FORCES and v != PAPER_FORCES[k]]
+    if forces_options.get("profile_fit") == "spline":
+        deep.append("profile_fit='spline'")
+    if "none" in walls:
+        deep.append("wall='none'")
+    if deep:
+        raise StudyError(f"{where}: [study] run: {', '.join(graph_stages)} need the radial "
+                         f"required force f_A(r) of a graph profile (docs/model.md §6), but "
+                         f"{', '.join(deep)} asks for the any-depth balance (§12)")
 
 
 def growth_option_names() -> list[str]:
@@ -122,11 +158,18 @@ def _check_invert(table: dict[str, Any], where: str) -> None:
                          f"{', '.join(METHODS)}")
 
 
-#: The force balance (docs/model.md §2-6): the keys of ForceBalance.summary().
+#: The forces stage (docs/model.md §2-6, §12): every numeric scalar of the forces summary.json
+#: (``ForcesRun.summary()`` of a graph, ``MeridianRun.summary()`` at any depth) but the timings
+#: and the bands. An output a point's membrane does not define (A_nm, beta_per_nm2 and
+#: net_force_residual on the spline meridian, the profile_fit_* ones on a Gaussian graph, the
+#: wall's without a wall, neck_radius_nm without a neck) is missing: empty in results.csv.
 FORCES = Stage("forces", (
     ("F_A_pN", "pN"), ("R_W_nm", "nm"), ("net_force_residual", "1"), ("delta_nm", "nm"),
     ("peak_pull_mpa", "MPa"), ("beta_per_nm2", "1/nm^2"), ("A_nm", "nm"),
     ("wall_contact_start_nm", "nm"), ("wall_iterations", "1"), ("wall_balance_residual", "1"),
+    ("depth_nm", "nm"), ("neck_radius_nm", "nm"), ("F_axial_pN", "pN"),
+    ("F_axial_res_pN", "pN"), ("halves_used", "1"), ("profile_fit_rms_nm", "nm"),
+    ("profile_fit_smoothing_nm2", "nm^2"), ("profile_s_end_nm", "nm"),
 ), _check_forces)
 #: One forward growth simulation from the paper's tanh profile (docs/model.md §7).
 GROWTH = Stage("growth", (
