@@ -61,10 +61,10 @@ def test_walls():
     assert WALLS.names == (*WALLS.graph, "none") == choices.FORCES_WALLS
     assert values(WallChoice) == WALLS.graph
     assert values(ForcesWallChoice) == WALLS.names
-    for name in WALLS.graph:  # the study runs the graph balance
+    for name in WALLS.names:  # a study runs the forces stage of endoforce forces
         assert study(vary={"wall": [name]}).points()[0].wall == name
-    with pytest.raises(StudyError, match="wall='none' is not one of continuum, spring"):
-        study(vary={"wall": ["none"]})
+    with pytest.raises(StudyError, match="wall='rubber' is not one of continuum, spring, none"):
+        study(vary={"wall": ["rubber"]})
 
 
 def test_the_balance_refuses_an_unknown_wall():

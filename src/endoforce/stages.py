@@ -67,7 +67,9 @@ def forces(params: Params | None = None, *, profiles: Sequence[str | Path] | Non
            coat: str = "flat", force_direction: str = "normal", coat_along: str = "arc",
            profile_fit: str = "auto", bands: int = 0, seed: int = 0,
            wall_options: dict[str, Any] | None = None, out_dir: str | Path | None = None,
-           figures: bool = True, vtk: bool = False, progress: Progress = quiet) -> ForcesRun:
+           figures: bool = True, vtk: bool = False, progress: Progress = quiet,
+           halves: Sequence[int] | None = None, include_membrane: bool = True,
+           include_coat: bool = True) -> ForcesRun:
     """Required actin force from a profile: ``endoforce forces`` (docs/model.md §2–6, §12).
 
     The paper's stage (a graph, flat coat, normal direction, a wall) runs §2-§6 and adds the
@@ -94,6 +96,8 @@ def forces(params: Params | None = None, *, profiles: Sequence[str | Path] | Non
     seed : seed of the bootstrap draws.
     out_dir : write summary.json, forces.csv and the figures there.
     vtk : also write the continuum wall's fields as .vtu files (:meth:`ForcesRun.write_vtk`).
+    halves : indices into the loaded halves (a bootstrap draw, repeats allowed; default all).
+    include_membrane, include_coat : f_M, f_CGP in the §6 balance (graphs; §12 has no switch).
 
     Raises
     ------
@@ -103,11 +107,12 @@ def forces(params: Params | None = None, *, profiles: Sequence[str | Path] | Non
     """
     t0 = time.perf_counter()
     params = Params() if params is None else params
-    if bands and not profiles:
-        raise ValueError("bands need traced profiles (--profiles): the bootstrap resamples "
-                         "their halves")
+    if (bands or halves is not None) and not profiles:
+        raise ValueError(f"{'bands' if bands else 'halves'} need traced profiles (--profiles): "
+                         "the bootstrap resamples their halves")
     model = dict(wall=wall, coat=coat, direction=force_direction, coat_along=coat_along,
-                 membrane_form=membrane_form, wall_options=wall_options)
+                 membrane_form=membrane_form, wall_options=wall_options,
+                 include_membrane=include_membrane, include_coat=include_coat)
     paper_stage = (coat, force_direction, coat_along) == ("flat", "normal", "arc") \
         and wall != "none"
     with _naming(profiles):  # errors about traced files name them
@@ -119,7 +124,8 @@ def forces(params: Params | None = None, *, profiles: Sequence[str | Path] | Non
             from endoforce.meridian.stage import meridian_forces
 
             run = meridian_forces(params, profiles, selection=selection, voxel_nm=voxel_nm,
-                                  bands=bands, seed=seed, progress=progress, **model)
+                                  bands=bands, seed=seed, halves=halves, progress=progress,
+                                  **model)
             result = ForcesRun(balance=run.balance, meridian_fit=run.mean, bands=run.bands,
                                profile_files=tuple(str(p) for p in profiles),
                                selection=selection, fm_from="spline",
@@ -128,6 +134,7 @@ def forces(params: Params | None = None, *, profiles: Sequence[str | Path] | Non
                 result.write(out_dir, figures=figures, vtk=vtk, progress=progress)
             return result
         pset, mean = graph or (None, None)
+        mean = mean if halves is None else pset.mean(halves)
         if mean is not None:
             for skipped in mean.skipped:
                 progress(f"skipped {skipped}")
@@ -163,7 +170,8 @@ def _graph_options(model: dict[str, Any]) -> dict[str, Any]:
     """The model options as :func:`endoforce.balance.compute_forces` names them."""
     return {"wall": model["wall"], "coat": model["coat"], "direction": model["direction"],
             "coat_along": model["coat_along"], "membrane_form": model["membrane_form"],
-            "wall_options": model["wall_options"]}
+            "wall_options": model["wall_options"], "include_membrane": model["include_membrane"],
+            "include_coat": model["include_coat"]}
 
 
 def _graph_bands(params: Params, pset: Any, bands: int, seed: int, model: dict[str, Any],
