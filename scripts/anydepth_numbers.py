@@ -120,18 +120,19 @@ def loop_params() -> dict[str, Any]:
 
 def closed_loop_rows(n_bands: int = 20) -> list[dict[str, Any]]:
     """Forward shapes -> tracings (4 clean contours; 12 with 0.5 nm noise and bands) ->
-    meridian_forces -> the recovered total axial force against the imposed one."""
+    required_force -> the recovered total axial force against the imposed one."""
     import tempfile
 
     from endoforce.coat import Coat
+    from endoforce.forces_stage import required_force
     from endoforce.meridian.continuation import continuation
     from endoforce.meridian.forward import ForwardProblem
     from endoforce.meridian.loads import ActinLoad
-    from endoforce.meridian.stage import meridian_forces
     from endoforce.meridian.synthetic import write_synthetic_tracings
 
     rows = []
-    inverse = dict(wall="none", coat="full", coat_along="area", direction="normal")
+    inverse = dict(wall="none", coat="full", coat_along="area", force_direction="normal",
+                   profile_fit="spline")
     with tempfile.TemporaryDirectory() as tmp:
         for shape, p in loop_params().items():
             coat = Coat.from_params(p, along="area") if p.kappa_CGP > 0 else None
@@ -150,7 +151,7 @@ def closed_loop_rows(n_bands: int = 20) -> list[dict[str, Any]]:
                         continue
                     path = write_synthetic_tracings(sol.meridian, Path(tmp) / f"{shape}{d}.csv",
                                                     n_contours=n, noise_nm=noise, seed=1)
-                    run = meridian_forces(p, [path], bands=bands, **inverse)
+                    run = required_force(p, profiles=[path], bands=bands, **inverse)
                     row[label] = run.summary()
                 rows.append(row)
     return rows

@@ -3,87 +3,29 @@ balance, where its membrane came from, and the files it writes."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from endoforce.background import Job, Worker, background, draw_now, job
+from endoforce.forces_stage import ForcesResult
 from endoforce.membrane import coat_variants
-from endoforce.profile import PSI_FIT_MAX_NM, MeanProfile, psi_polynomial_shape
-from endoforce.results import Progress, Status, quiet, worst_status, write_with_summary
+from endoforce.profile import psi_polynomial_shape
+from endoforce.results import Progress, quiet, write_with_summary
 
 if TYPE_CHECKING:
     from endoforce.balance import ForceBalance
-    from endoforce.meridian.ingest import MeanMeridian
-    from endoforce.meridian.stage import Bands
 
 
 @dataclass(frozen=True)
-class ForcesRun:
-    """The forces stage of a command: the balance, where its membrane came from, its figures.
+class ForcesRun(ForcesResult):
+    """The forces stage of a command (:class:`endoforce.forces_stage.ForcesResult`) and the
+    files it writes: forces.csv, summary.json and the figures."""
 
-    ``balance`` is the one balance of docs/model.md §6 and §12 (a graph's or any meridian's).
-    The membrane came from the Gaussian of the parameters, from the Gaussian fit of traced
-    halves (``mean_profile``, docs/model.md §2) or from the arc-length spline of traced halves
-    of any depth (``meridian_fit``, §12.1). ``bands`` are the bootstrap bands over the halves.
-    ``spring`` is the spring-bed balance on the same graph, drawn next to the continuum wall's
-    f_A in forces.png (None when the wall is the spring bed or figures are off).
-    """
-
-    balance: ForceBalance
-    mean_profile: MeanProfile | None = None
-    meridian_fit: MeanMeridian | None = None
-    bands: Bands | None = None
-    profile_files: tuple[str, ...] = ()
-    selection: str | None = None
-    fm_from: str = "gaussian"
-    poly_fit_max_nm: float = PSI_FIT_MAX_NM
-    spring: ForceBalance | None = None
-    elapsed_s: float = 0.0
-
-    @property
-    def is_graph(self) -> bool:
-        """True when the membrane is a graph w(r) (the paper's figures apply)."""
-        return self.balance.shape is not None
-
-    @property
-    def status(self) -> Status:
-        """Worst of the balance, the profile fit and (stopped) any failed bootstrap draw."""
-        parts = [self.balance.status]
-        for fit in (self.mean_profile, self.meridian_fit):
-            if fit is not None:
-                parts.append(fit.status)
-        if self.bands is not None and self.bands.n_failed:
-            parts.append(Status.STOPPED)
-        return worst_status(*parts)
-
-    def summary(self) -> dict[str, Any]:
-        """summary.json of ``endoforce forces`` (docs/model.md §10)."""
-        out = self.balance.summary()
-        out["forces_status"] = str(self.status)
-        out["forces_elapsed_s"] = self.elapsed_s
-        out["f_M_from"] = self.fm_from
-        if self.profile_files:
-            out["profiles"] = list(self.profile_files)
-            out["selection"] = self.selection or "all"
-        if self.mean_profile is not None:
-            mean = self.mean_profile
-            out.update(profile_fit="gaussian", halves_used=len(mean.halves),
-                       skipped_contours=[str(s) for s in mean.skipped],
-                       profile_fit_status=str(mean.status),
-                       profile_fit_rms_nm=mean.fit_rms_nm)
-        if self.meridian_fit is not None:
-            fit = self.meridian_fit.summary()
-            out.update(profile_fit="spline", halves_used=fit["n_halves"],
-                       skipped_contours=[str(s) for s in self.meridian_fit.skipped],
-                       profile_fit_status=fit["status"],
-                       profile_fit_rms_nm=fit["rms_residual_nm"],
-                       profile_fit_smoothing_nm2=fit["smoothing_nm2"],
-                       profile_s_end_nm=fit["s_end_nm"])
-        if self.bands is not None:
-            out.update(self.bands.summary())
-        out["params"] = out.pop("params")  # last, as before
-        return out
+    @classmethod
+    def of(cls, result: ForcesResult) -> ForcesRun:
+        """The stage of ``result`` (the same data)."""
+        return cls(**{f.name: getattr(result, f.name) for f in fields(ForcesResult)})
 
     def write(self, out_dir: str | Path, *, figures: bool = True, vtk: bool = False,
               progress: Progress = quiet) -> list[Path]:
@@ -92,10 +34,6 @@ class ForcesRun:
         with background(figures, processes=2) as worker:
             return write_with_summary(self, out_dir, figures=figures, vtk=vtk,
                                       progress=progress, worker=worker)
-
-    def columns(self) -> dict[str, Any]:
-        """forces.csv's columns (docs/model.md §10)."""
-        return self.balance.columns()
 
     def write_files(self, out_dir: str | Path, *, figures: bool = True, vtk: bool = False,
                     progress: Progress = quiet, worker: Worker | None = None) -> list[Path]:

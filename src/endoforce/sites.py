@@ -1,7 +1,7 @@
 """Many traced endocytic sites at once: ``endoforce sites`` (docs/model.md §12 and §10).
 
 One site is one traced file, or one object of an IMOD model that holds several. Every site goes
-through the forces stage of ``endoforce forces`` (:func:`endoforce.stages.forces`: the paper's
+through the forces stage of ``endoforce forces`` (:func:`endoforce.forces_stage.required_force`: the paper's
 graph balance or the any-depth one, as that command decides, so a site and ``endoforce forces``
 on its file give the same numbers) as one point on the study runner
 (:func:`endoforce.study.runner.run_points`: Dask, resumable, one JSON record per site in
@@ -31,9 +31,9 @@ SITE_COLUMNS = ("site", "file", "object", "status", "depth_nm", "neck_radius_nm"
                 "F_A_band_lo_pN", "F_A_band_hi_pN", "F_axial_band_lo_pN", "F_axial_band_hi_pN",
                 "F_axial_res_band_lo_pN", "F_axial_res_band_hi_pN", "elapsed_s", "error")
 #: Version of a site record's identity; bump when a change alters results.
-#: 2: sites run ``endoforce.stages.forces`` (a graph site gets the paper's balance).
+#: 2: sites run ``endoforce.forces_stage.required_force`` (a graph site gets the paper's balance).
 SITE_SCHEMA_VERSION = 2
-#: Site options (``endoforce sites``) -> keywords of :func:`endoforce.stages.forces`.
+#: Site options (``endoforce sites``) -> keywords of :func:`endoforce.forces_stage.required_force`.
 _FORCES_KEYWORDS = {"direction": "force_direction"}
 
 
@@ -98,16 +98,14 @@ def site_points(files: Sequence[str | Path], params: Params, *, voxel_nm: float 
 
 
 def analyse_site(point: SitePoint) -> dict[str, Any]:
-    """The forces of one site (runs in a worker): :func:`endoforce.stages.forces`, the function
+    """The forces of one site (runs in a worker): :func:`endoforce.forces_stage.required_force`, the function
     of ``endoforce forces``, with the site's options; outputs and curves along s."""
-    from endoforce import stages
-    from endoforce.meridian.stage import site_profiles
+    from endoforce.forces_stage import required_force, site_profiles
 
     opts = {_FORCES_KEYWORDS.get(k, k): v for k, v in point.options}
     voxel_nm = opts.pop("voxel_nm", None)
     sources = site_profiles(point.profiles, point.object_id, voxel_nm)
-    run = stages.forces(point.params, profiles=sources, voxel_nm=voxel_nm, figures=False,
-                        spring_comparison=False, **opts)
+    run = required_force(point.params, profiles=sources, voxel_nm=voxel_nm, **opts)
     summary = run.summary()
     outputs = {k: v for k, v in summary.items() if k in SITE_COLUMNS or
                k.endswith("_band_pN") or k == "forces_status"}
@@ -147,7 +145,7 @@ def run_sites(files: Sequence[str | Path], out_dir: str | Path, params: Params |
     params : model parameters (default the baseline).
     voxel_nm : voxel size of IMOD coordinates, nm.
     scheduler, n_workers : as :func:`endoforce.study.run_study` ("synchronous" runs here).
-    options : the forces options of :func:`endoforce.stages.forces` (wall, coat, direction
+    options : the forces options of :func:`endoforce.forces_stage.required_force` (wall, coat, direction
         (its ``force_direction``), coat_along, profile_fit, bands, seed, selection).
     """
     from endoforce.study.runner import run_points

@@ -12,17 +12,15 @@ as a stage finishes, so a later failure loses nothing computed.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from endoforce.background import figures_beside
-from endoforce.balance import compute_forces, forces_grid
+from endoforce.balance import forces_grid
 from endoforce.forces_run import ForcesRun, write_forces_csv
 from endoforce.params import Params
-from endoforce.profile import PSI_FIT_MAX_NM
 from endoforce.results import Progress, Status, quiet, worst_status, write_with_summary
 
 if TYPE_CHECKING:
@@ -39,208 +37,36 @@ def inversion_summary(fit: InversionResult) -> dict[str, Any]:
     return out
 
 
-@contextmanager
-def _naming(files: Sequence[str | Path] | None) -> Iterator[None]:
-    """An input error about traced profile ``files`` that does not name them (the mean profile
-    is too short, its forces have no R_W, ...) gets their names in front, so the user knows
-    which input it is about."""
-    try:
-        yield
-    except ValueError as exc:
-        from endoforce.tracings import ProfileError
-
-        names = [str(f) for f in files or ()]
-        if not names or any(n in str(exc) for n in names):
-            raise
-        what = "" if isinstance(exc, ProfileError) else "mean profile: "
-        raise ProfileError(f"{', '.join(names)}: {what}{exc}") from exc
-
-
 # --------------------------------------------------------------------------- forces stage
 
 
 @figures_beside(processes=2)
-def forces(params: Params | None = None, *, profiles: Sequence[str | Path] | None = None,
-           selection: str | None = None, voxel_nm: float | None = None,
-           wall: str = "continuum", membrane_form: str = "full", fm_from: str = "gaussian",
-           poly_fit_max_nm: float = PSI_FIT_MAX_NM, spring_comparison: bool = True,
-           coat: str = "flat", force_direction: str = "normal", coat_along: str = "arc",
-           profile_fit: str = "auto", bands: int = 0, seed: int = 0,
-           wall_options: dict[str, Any] | None = None, out_dir: str | Path | None = None,
-           figures: bool = True, vtk: bool = False, progress: Progress = quiet,
-           halves: Sequence[int] | None = None, include_membrane: bool = True,
-           include_coat: bool = True) -> ForcesRun:
+def forces(params: Params | None = None, *, out_dir: str | Path | None = None,
+           figures: bool = True, vtk: bool = False, spring_comparison: bool = True,
+           progress: Progress = quiet, **options: Any) -> ForcesRun:
     """Required actin force from a profile: ``endoforce forces`` (docs/model.md §2–6, §12).
 
-    The paper's stage (a graph, flat coat, normal direction, a wall) runs §2-§6 and adds the
-    §12 columns and numbers on the same grid; anything else runs §12 alone.
+    :func:`endoforce.forces_stage.required_force` (every keyword of ``options`` is one of its:
+    ``profiles``, ``selection``, ``voxel_nm``, ``halves``, ``wall``, ``membrane_form``,
+    ``fm_from``, ``poly_fit_max_nm``, ``coat``, ``force_direction``, ``coat_along``,
+    ``profile_fit``, ``include_membrane``, ``include_coat``, ``bands``, ``seed``,
+    ``wall_options``), with its files.
 
     Parameters
     ----------
     params : model parameters (default the baseline).
-    profiles, selection, voxel_nm : traced profile files, the named selection of halves and the
-        voxel size of IMOD coordinates, nm. Default: the Gaussian of ``params``.
-    wall : "continuum" (FE contact), "spring" (spring bed) or "none" (wall-free cells).
-    membrane_form : "full" shape equation or the paper's eq. 2 ("paper").
-    fm_from, poly_fit_max_nm : shape for f_M and f_CGP: "gaussian" or the odd psi(s)
-        "polynomial" fitted up to ``poly_fit_max_nm``.
-    spring_comparison : also solve the spring bed for forces.png (continuum wall only).
-    coat, force_direction, coat_along : the any-depth model (docs/model.md §12): "flat" (the
-        paper's) or "full" coat; "normal" or "axial" (the paper's) actin force; the coat along
-        arc length ("arc") or membrane area ("area").
-    profile_fit : how traced halves become the membrane: "gaussian" (the paper's fit of
-        docs/model.md §2; graphs only), "spline" (the arc-length smoothing spline of §12.1,
-        any depth) or "auto" (spline when a contour folds back or the mean profile is steeper
-        than :data:`AUTO_MAX_SLOPE`, else gaussian).
-    bands : bootstrap draws over the halves for 5-95 % bands of F_A and F_axial (0: none).
-    seed : seed of the bootstrap draws.
     out_dir : write summary.json, forces.csv and the figures there.
+    figures : draw the figures (in background processes).
     vtk : also write the continuum wall's fields as .vtu files (:meth:`ForcesRun.write_vtk`).
-    halves : indices into the loaded halves (a bootstrap draw, repeats allowed; default all).
-    include_membrane, include_coat : f_M, f_CGP in the §6 balance (graphs; §12 has no switch).
-
-    Raises
-    ------
-    ProfileError
-        A bad profile file, or an input error of the stage on traced profiles (the message
-        then names the files).
+    spring_comparison : with figures, also balance the spring bed for forces.png.
     """
-    t0 = time.perf_counter()
-    params = Params() if params is None else params
-    if (bands or halves is not None) and not profiles:
-        raise ValueError(f"{'bands' if bands else 'halves'} need traced profiles (--profiles): "
-                         "the bootstrap resamples their halves")
-    model = dict(wall=wall, coat=coat, direction=force_direction, coat_along=coat_along,
-                 membrane_form=membrane_form, wall_options=wall_options,
-                 include_membrane=include_membrane, include_coat=include_coat)
-    paper_stage = (coat, force_direction, coat_along) == ("flat", "normal", "arc") \
-        and wall != "none"
-    with _naming(profiles):  # errors about traced files name them
-        graph = None
-        if profiles:
-            progress(f"reading {len(profiles)} profile file(s), selection {selection or 'all'}")
-            graph = _graph_profiles(profiles, voxel_nm, selection, profile_fit)
-        if profiles and graph is None:
-            from endoforce.meridian.stage import meridian_forces
+    from endoforce.forces_stage import required_force
 
-            run = meridian_forces(params, profiles, selection=selection, voxel_nm=voxel_nm,
-                                  bands=bands, seed=seed, halves=halves, progress=progress,
-                                  **model)
-            result = ForcesRun(balance=run.balance, meridian_fit=run.mean, bands=run.bands,
-                               profile_files=tuple(str(p) for p in profiles),
-                               selection=selection, fm_from="spline",
-                               elapsed_s=time.perf_counter() - t0)
-            if out_dir is not None:
-                result.write(out_dir, figures=figures, vtk=vtk, progress=progress)
-            return result
-        pset, mean = graph or (None, None)
-        mean = mean if halves is None else pset.mean(halves)
-        if mean is not None:
-            for skipped in mean.skipped:
-                progress(f"skipped {skipped}")
-            params = params.replace(A=mean.A_nm, beta=mean.beta_per_nm2)
-            progress(f"mean profile: A = {mean.A_nm:.3f} nm, beta = {mean.beta_per_nm2:.4e} nm^-2 "
-                     f"({len(mean.halves)} halves, fit rms {mean.fit_rms_nm:.3f} nm, "
-                     f"fit {mean.status})")
-        shape, membrane_shape = _graph_shapes(params, mean, fm_from, poly_fit_max_nm)
-        progress(f"forces: {wall} wall, {coat} coat, {force_direction} force, f_M form "
-                 f"{membrane_form}, f_M from {fm_from}")
-        balance = compute_forces(params, shape=shape, membrane_shape=membrane_shape,
-                                 require_width=paper_stage, **_graph_options(model))
-        progress(f"F_A = {balance.F_A_pN:.0f} pN, R_W = {balance.R_W_nm:.2f} nm, net "
-                 f"residual {balance.net_force_residual:.2e}, delta {balance.delta_nm:.3f} nm, "
-                 f"F_axial = {balance.F_axial_pN:.1f} pN")
-        spring = None
-        if figures and spring_comparison and wall == "continuum":
-            spring = compute_forces(params, shape=shape, membrane_shape=membrane_shape,
-                                    require_width=False,
-                                    **_graph_options({**model, "wall": "spring",
-                                                      "wall_options": None}))
-        band = _graph_bands(params, pset, bands, seed, model, progress) if bands else None
-    result = ForcesRun(balance=balance, mean_profile=mean, bands=band,
-                       profile_files=tuple(str(p) for p in profiles or ()),
-                       selection=selection, fm_from=fm_from, poly_fit_max_nm=poly_fit_max_nm,
-                       spring=spring, elapsed_s=time.perf_counter() - t0)
+    result = ForcesRun.of(required_force(params, spring_comparison=figures and spring_comparison,
+                                         progress=progress, **options))
     if out_dir is not None:
         result.write(out_dir, figures=figures, vtk=vtk, progress=progress)
     return result
-
-
-def _graph_options(model: dict[str, Any]) -> dict[str, Any]:
-    """The model options as :func:`endoforce.balance.compute_forces` names them."""
-    return {"wall": model["wall"], "coat": model["coat"], "direction": model["direction"],
-            "coat_along": model["coat_along"], "membrane_form": model["membrane_form"],
-            "wall_options": model["wall_options"], "include_membrane": model["include_membrane"],
-            "include_coat": model["include_coat"]}
-
-
-def _graph_bands(params: Params, pset: Any, bands: int, seed: int, model: dict[str, Any],
-                 progress: Progress) -> Any:
-    """Bootstrap bands over the halves of ``pset``: each draw's Gaussian fit, balanced with
-    the same options (its wall solved again)."""
-    from endoforce.meridian.stage import bootstrap_bands
-    from endoforce.shape import GaussianShape
-
-    progress(f"bands: {bands} bootstrap draws over {len(pset.halves)} halves")
-
-    def draw(idx):
-        fit = pset.mean(idx)
-        d = compute_forces(params, shape=GaussianShape(fit.A_nm, fit.beta_per_nm2),
-                           require_width=False, **_graph_options(model))
-        return {"F_A_pN": d.F_A_pN, "F_axial_pN": d.F_axial_pN,
-                "F_axial_res_pN": d.F_axial_res_pN}
-
-    return bootstrap_bands(len(pset.halves), draw, bands, seed)
-
-
-def _graph_profiles(profiles: Sequence[str | Path], voxel_nm: float | None,
-                    selection: str | None, profile_fit: str) -> tuple[Any, Any] | None:
-    """The halves and their mean profile for the Gaussian fit of docs/model.md §2, or None
-    when the spline of §12.1 is to be used ("spline"; or "auto" and a contour folds back, none
-    is a graph, or the mean profile is too steep for a graph)."""
-    from endoforce.profile import OVERHANG, load_profiles
-    from endoforce.tracings import ProfileError
-
-    if profile_fit not in ("auto", "gaussian", "spline"):
-        raise ValueError(f"profile_fit={profile_fit!r} is not one of auto, gaussian, spline")
-    if profile_fit == "spline":
-        return None
-    try:
-        pset = load_profiles(profiles, voxel_nm=voxel_nm, selection=selection)
-    except ProfileError as exc:  # a file error, or no graph among the profiles
-        if profile_fit == "auto" and OVERHANG in str(exc):
-            return None
-        raise
-    if profile_fit == "auto" and any(OVERHANG in s.reason for s in pset.skipped):
-        return None
-    mean = pset.mean()
-    if profile_fit == "auto" and _steepest_slope(mean) > AUTO_MAX_SLOPE:
-        return None
-    return pset, mean
-
-
-#: ``profile_fit="auto"`` takes the arc-length spline of docs/model.md §12.1 when the mean
-#: profile is steeper than this (|dw/dr| > 2, 63 degrees): a Gaussian graph cannot follow such
-#: walls (a pit deeper than it is wide), though every contour is still single-valued in r.
-AUTO_MAX_SLOPE = 2.0
-
-
-def _steepest_slope(mean: Any) -> float:
-    """Largest |dw/dr| of a mean profile (docs/model.md §2 step 3)."""
-    import numpy as np
-
-    return float(np.max(np.abs(np.gradient(mean.w_nm, mean.r_nm))))
-
-
-def _graph_shapes(params: Params, mean: Any, fm_from: str, poly_fit_max_nm: float) -> tuple:
-    """The Gaussian of ``params`` and the shape for f_M (the psi(s) polynomial or None)."""
-    from endoforce.profile import psi_polynomial_shape
-    from endoforce.shape import GaussianShape
-
-    shape = GaussianShape.from_params(params)
-    membrane_shape = (psi_polynomial_shape(shape, mean, poly_fit_max_nm)
-                      if fm_from == "polynomial" else None)
-    return shape, membrane_shape
 
 
 # --------------------------------------------------------------------------- growth stage

@@ -176,7 +176,9 @@ def test_a_site_equals_endoforce_forces_on_its_file(tmp_path):
 
 
 def test_bootstrap_draws_are_deterministic_in_the_seed():
-    from endoforce.meridian.stage import bootstrap_bands
+    from types import SimpleNamespace
+
+    from endoforce.forces_stage import bootstrap_bands
     from endoforce.study.expand import bootstrap_points
     from endoforce.study.schema import BootstrapSpec, StudyPoint
 
@@ -201,7 +203,7 @@ def test_bootstrap_draws_are_deterministic_in_the_seed():
 
     def draw(idx):
         seen.append(tuple(int(i) for i in idx))
-        return {"F_A_pN": float(np.sum(idx)), "F_axial_pN": 0.0, "F_axial_res_pN": 0.0}
+        return SimpleNamespace(F_A_pN=float(np.sum(idx)), F_axial_pN=0.0, F_axial_res_pN=0.0)
 
     bands = bootstrap_bands(12, draw, 5, seed=7)
     assert seen == [d.halves for d in bootstrap_draws(12, 5, seed=7)]
@@ -219,7 +221,7 @@ def test_percentile_band_leaves_out_what_is_not_finite():
 
 def test_forces_takes_the_halves_of_a_draw_on_both_paths():
     from endoforce.balance import compute_forces
-    from endoforce.meridian.stage import meridian_forces
+    from endoforce.forces_stage import required_force
     from endoforce.profile import load_profiles
 
     synthetic = Path(__file__).resolve().parents[2] / "examples" / "synthetic_profiles.csv"
@@ -232,8 +234,8 @@ def test_forces_takes_the_halves_of_a_draw_on_both_paths():
     deep_draw = list(range(0, 46, 2)) + [1, 1]
     deep = stages.forces(Params(P0=0.0, **MAMMALIAN), profiles=[TOMO14], voxel_nm=1.0,
                          wall="none", halves=deep_draw, figures=False)
-    direct = meridian_forces(Params(P0=0.0, **MAMMALIAN), [TOMO14], voxel_nm=1.0, wall="none",
-                             halves=deep_draw)
+    direct = required_force(Params(P0=0.0, **MAMMALIAN), profiles=[TOMO14], voxel_nm=1.0,
+                            wall="none", halves=deep_draw)
     assert deep.summary()["F_axial_res_pN"] == direct.summary()["F_axial_res_pN"]
     assert deep.summary()["F_axial_res_pN"] != stages.forces(
         Params(P0=0.0, **MAMMALIAN), profiles=[TOMO14], voxel_nm=1.0, wall="none",

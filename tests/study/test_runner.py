@@ -279,20 +279,20 @@ def test_growth_stage_grows_the_tanh_profile_to_the_required_peak_pull(tmp_path,
 
 
 def test_forces_options_reach_the_forces_stage(tmp_path, monkeypatch):
-    """A point runs endoforce.stages.forces (the function of `endoforce forces`) with its
-    [forces] options; the mesh options go to the continuum wall only."""
+    """A point runs endoforce.forces_stage.required_force (the function of `endoforce
+    forces`) with its [forces] options; the mesh options go to the continuum wall only."""
     import endoforce.balance as balance
-    import endoforce.stages as stages
+    import endoforce.forces_stage as forces_stage
     from endoforce.wall.spring import solve_spring_wall
 
     seen = []
-    real = stages.forces
+    real = forces_stage.required_force
 
     def spy(params, **kwargs):
         seen.append(kwargs)
         return real(params, **{k: v for k, v in kwargs.items() if k != "wall_options"})
 
-    monkeypatch.setattr(stages, "forces", spy)
+    monkeypatch.setattr(forces_stage, "required_force", spy)
     spec = {"study": {"name": "m", "wall": "continuum"},
             "forces": {"include_coat": False, "h_contact_nm": 0.5, "order": 3},
             "vary": {"wall": ["continuum", "spring"]}}
@@ -300,7 +300,7 @@ def test_forces_options_reach_the_forces_stage(tmp_path, monkeypatch):
                         solve_spring_wall(shape, params, r_nm))
     res = run_study(spec, tmp_path / "out", scheduler="synchronous", progress=False)
     assert res.n_ok == 2, res.failures
-    common = {"figures": False, "spring_comparison": False, "include_coat": False}
+    common = {"include_coat": False}
     assert seen[0] == {"wall": "continuum", **common,
                        "wall_options": {"h_contact_nm": 0.5, "order": 3}}
     assert seen[1] == {"wall": "spring", **common}  # mesh options: continuum only

@@ -1,6 +1,6 @@
 """Closed loop through the whole any-depth pipeline (docs/model.md §12): forward shapes of a known
 actin force (the ground truth, solve_bvp) -> written as tracings -> read back, fitted and
-balanced by :func:`endoforce.meridian.stage.meridian_forces` -> the imposed force recovered.
+balanced by :func:`endoforce.forces_stage.required_force` -> the imposed force recovered.
 
 The shapes: a bare and a coated membrane at sigma = 0.02 pN/nm, P0 = 0, R_far = 400 nm, pulled
 axially over 2e3 nm^2 at the tip (the coat as in tests/meridian/test_forward.py: kappa_CGP =
@@ -18,10 +18,10 @@ import numpy as np
 import pytest
 
 from endoforce.coat import Coat
+from endoforce.forces_stage import required_force
 from endoforce.meridian.continuation import continuation
 from endoforce.meridian.forward import ForwardProblem
 from endoforce.meridian.loads import ActinLoad
-from endoforce.meridian.stage import meridian_forces
 from endoforce.meridian.synthetic import write_synthetic_tracings
 from endoforce.params import Params
 
@@ -33,7 +33,8 @@ PARAMS = {
 }
 DEPTHS = (20, 60, 120, 250)
 CASES = [(shape, d) for shape in ("bare", "coated") for d in DEPTHS]
-INVERSE = dict(wall="none", coat="full", coat_along="area", direction="normal")
+INVERSE = dict(wall="none", coat="full", coat_along="area", force_direction="normal",
+               profile_fit="spline")
 
 
 @pytest.fixture(scope="module")
@@ -56,7 +57,7 @@ def forward():
 def _run(sol, shape, path, n_contours, noise_nm, bands=0):
     path = write_synthetic_tracings(sol.meridian, path, n_contours=n_contours,
                                     noise_nm=noise_nm, seed=1)
-    return meridian_forces(PARAMS[shape], [path], bands=bands, **INVERSE)
+    return required_force(PARAMS[shape], profiles=[path], bands=bands, **INVERSE)
 
 
 def test_the_forward_shapes_span_the_depths_and_one_has_a_neck(forward):
@@ -76,7 +77,7 @@ def test_clean_tracings_recover_the_imposed_force_within_two_percent(forward, tm
     +3.92), and F_axial, the resultant at the spline's one-sided end, was 13-860 % off."""
     sol = forward[shape, depth]
     run = _run(sol, shape, tmp_path / "clean.csv", 4, 0.0)
-    b, mean = run.balance, run.mean
+    b, mean = run.balance, run.meridian_fit
     assert str(mean.status) == "converged" and mean.rms_residual_nm < 0.02
     F = sol.F_axial_pN
     assert b.F_axial_res_pN == pytest.approx(F, rel=0.02)

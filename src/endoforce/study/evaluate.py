@@ -13,9 +13,9 @@ from typing import Any
 
 import numpy as np
 
-from endoforce import stages
+from endoforce import forces_stage
 from endoforce.balance import forces_grid
-from endoforce.forces_run import ForcesRun
+from endoforce.forces_stage import ForcesResult
 from endoforce.study.schema import ARC_CURVES, CURVE_STEP_NM, StudyPoint
 from endoforce.study.stages import (
     GRAPH_STAGES,
@@ -30,7 +30,7 @@ from endoforce.study.stages import (
 def evaluate_point(point: StudyPoint) -> dict[str, Any]:
     """Run one study point; returns {"outputs": {name: number}, "curves": {name: list}}.
 
-    The outputs are the numbers of the forces summary.json (``ForcesRun.summary()``, the same
+    The outputs are the numbers of the forces summary.json (``ForcesResult.summary()``, the same
     as ``endoforce forces`` writes). Curves are stored for every point on a CURVE_STEP_NM grid
     (small point files), so that the paper's curve figures can be overlaid per point
     (docs/studies.md): on a graph f_A(r) and f_W + P0, the fitted g(r) when the inversion runs,
@@ -74,8 +74,8 @@ def evaluate_point(point: StudyPoint) -> dict[str, Any]:
     return {"outputs": outputs, "curves": curves}
 
 
-def run_forces(point: StudyPoint) -> ForcesRun:
-    """The forces stage of a point: ``endoforce.stages.forces``, the function of ``endoforce
+def run_forces(point: StudyPoint) -> ForcesResult:
+    """The forces stage of a point: ``endoforce.forces_stage.required_force``, the function of ``endoforce
     forces`` (docs/model.md §2-6, §12), on the point's traced profiles and halves (a bootstrap
     draw), with its [forces] options; no files, no figures."""
     options: dict[str, Any] = dict(point.forces_options)
@@ -89,11 +89,10 @@ def run_forces(point: StudyPoint) -> ForcesRun:
         options.update(profiles=[point.profiles], selection=point.selection,
                        voxel_nm=point.voxel_nm, halves=point.halves)
     # Looked up on the module at call time, so that a test may stand in for it.
-    return stages.forces(point.params, wall=point.wall, figures=False,
-                         spring_comparison=False, **options)
+    return forces_stage.required_force(point.params, wall=point.wall, **options)
 
 
-def arc_curves(run: ForcesRun) -> dict[str, np.ndarray]:
+def arc_curves(run: ForcesResult) -> dict[str, np.ndarray]:
     """The curves of an any-depth point along the arc length s (CURVE_STEP_NM steps): the
     meridian r(s), z(s) and the actin force's axial and normal components (docs/model.md §12)."""
     cols = run.columns()

@@ -73,14 +73,14 @@ def bootstrap_points(template: StudyPoint, bootstrap: BootstrapSpec,
 
 def count_halves(profiles: str, selection: str | None, voxel_nm: float | None,
                  profile_fit: str = "auto") -> int:
-    """Number of halves the forces stage (``endoforce.stages.forces``) loads from ``profiles``:
+    """Number of halves the forces stage (``endoforce.forces_stage.required_force``) loads from ``profiles``:
     the graph loader's (docs/model.md §2) or the meridian loader's (§12.1), as ``profile_fit``
     and the tracing decide; a point's ``halves`` index that set."""
     # the stage's own choice of loader, so that the two cannot disagree
+    from endoforce.forces_stage import graph_profiles
     from endoforce.meridian.ingest import load_meridians
-    from endoforce.stages import _graph_profiles
 
-    graph = _graph_profiles([profiles], voxel_nm, selection, profile_fit)
+    graph = graph_profiles([profiles], voxel_nm, selection, profile_fit)
     if graph is not None:
         return len(graph[0].halves)
     return len(load_meridians([profiles], voxel_nm=voxel_nm, selection=selection).halves)

@@ -16,7 +16,7 @@ from typing import Any
 from endoforce.choices import COAT_ALONG, COATS, FORCE_DIRECTIONS, MEMBRANE_FORMS, PROFILE_FITS
 from endoforce.study.schema import StudyError
 
-#: Options of the [forces] table passed to the forces stage (``endoforce.stages.forces``, the
+#: Options of the [forces] table passed to the forces stage (``endoforce.forces_stage.required_force``, the
 #: function of ``endoforce forces``), with their allowed values; the any-depth ones
 #: (docs/model.md §12) are the command's choices.
 FORCES_OPTIONS: dict[str, tuple[Any, ...]] = {
@@ -159,10 +159,10 @@ def _check_invert(table: dict[str, Any], where: str) -> None:
 
 
 #: The forces stage (docs/model.md §2-6, §12): every numeric scalar of the forces summary.json
-#: (``ForcesRun.summary()`` of a graph, ``MeridianRun.summary()`` at any depth) but the timings
-#: and the bands. An output a point's membrane does not define (A_nm, beta_per_nm2 and
-#: net_force_residual on the spline meridian, the profile_fit_* ones on a Gaussian graph, the
-#: wall's without a wall, neck_radius_nm without a neck) is missing: empty in results.csv.
+#: (``ForcesResult.summary()``) but the timings and the bands. An output a point's membrane
+#: does not define (A_nm and beta_per_nm2 on the spline meridian, the spline's fit numbers on
+#: a Gaussian graph, the wall's without a wall, neck_radius_nm without a neck) is missing:
+#: empty in results.csv.
 FORCES = Stage("forces", (
     ("F_A_pN", "pN"), ("R_W_nm", "nm"), ("net_force_residual", "1"), ("delta_nm", "nm"),
     ("peak_pull_mpa", "MPa"), ("beta_per_nm2", "1/nm^2"), ("A_nm", "nm"),
