@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from endoforce.actin.options import GrowthOptions
-from endoforce.balance import compute_forces
+from endoforce.forces.balance import compute_forces
 from endoforce.inverse import InversionOptions, invert, write_inversion_outputs
 from endoforce.params import Params
 

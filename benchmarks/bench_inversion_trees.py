@@ -20,7 +20,7 @@ from pathlib import Path
 CHILD = """
 import time
 from endoforce.actin.options import GrowthOptions
-from endoforce.balance import compute_forces
+from endoforce.forces.balance import compute_forces
 from endoforce.inverse import InversionOptions, invert
 from endoforce.params import Params
 p = Params()

@@ -5,7 +5,7 @@ known meridians: Omega-shaped pits with a neck, 60-120 nm deep (psi(s) = a s exp
 with the peak angle and width varied per site). Each site is loaded, fitted (the arc-length
 spline of §12.1) and balanced (§12.6-12.7) without bands.
 
-Reports: the per-site time of :func:`endoforce.sites.analyse_site` in this process (one BLAS
+Reports: the per-site time of :func:`endoforce.app.sites.analyse_site` in this process (one BLAS
 thread, as in a worker; the first site, which pays the imports and the wall model, separately),
 for ``--wall none`` and the continuum wall; and the whole ``endoforce sites`` command as a fresh
 process on N sites with 1 and 2 local Dask workers (what the user waits for).
@@ -27,10 +27,10 @@ from pathlib import Path
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from endoforce.meridian import Meridian
-from endoforce.meridian.synthetic import write_synthetic_tracings
+from endoforce.app.files import write_synthetic_tracings
+from endoforce.app.sites import analyse_site, site_points
+from endoforce.forces.meridian import Meridian
 from endoforce.params import Params
-from endoforce.sites import analyse_site, site_points
 
 
 def omega(psi_max_deg: float, sig_nm: float, s_end_nm: float = 300.0) -> Meridian:

@@ -1,7 +1,7 @@
 """Start-up cost of the command line (issue 11): fresh processes, old sources against new.
 
 Each case is one fresh ``python -m endoforce.entry ...`` process (the ``endoforce`` console
-command; ``endoforce.cli`` in trees before it): ``--help``, ``forces`` and
+command; ``endoforce.app.cli`` in trees before it): ``--help``, ``forces`` and
 ``growth`` on the baseline, with and without ``--no-figures`` (into a temporary --out). Each
 ``--pythonpath`` is a source tree (e.g. ``/tmp/base11/src`` from ``git archive 2ac535f src``,
 and ``src``); the trees are run alternately, case by case, ``--repeats`` times, so that the load
@@ -52,7 +52,7 @@ import tempfile
 import time
 from pathlib import Path
 
-#: name -> command-line arguments after ``python -m endoforce.cli`` (OUT is the output folder).
+#: name -> command-line arguments after ``python -m endoforce.app.cli`` (OUT is the output folder).
 CASES = {
     "help": ["--help"],
     "info-help": ["info", "--help"],
@@ -79,7 +79,7 @@ def _argv(pythonpath: str, args: list[str], out: str) -> list[str]:
     """``python -m <the tree's console module> args`` with OUT replaced by ``out``."""
     # the console command's module where the tree has one (endoforce.entry), else the CLI
     module = ("endoforce.entry" if any((f / "endoforce" / "entry.py").exists()
-                                       for f in _folders(pythonpath)) else "endoforce.cli")
+                                       for f in _folders(pythonpath)) else "endoforce.app.cli")
     return [sys.executable, "-m", module, *(out if a == "OUT" else a for a in args)]
 
 

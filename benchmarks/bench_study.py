@@ -1,7 +1,7 @@
 """Benchmark: a 16-point forces study on 1 and 2 local Dask workers vs a plain loop.
 
 Each point varies the wall modulus E_W, so every point meshes, assembles and condenses its own
-continuum-wall FE model (the model cache of endoforce.wall.continuum never hits: per-point
+continuum-wall FE model (the model cache of endoforce.forces.wall.continuum never hits: per-point
 work is the full ~1 s FE solve, not a cached re-solve).
 
 Reports: wall time of the plain in-process loop over evaluate_point (with one BLAS thread, as
@@ -52,7 +52,7 @@ def warm_up(wall: str = "continuum", h_contact_nm: float | None = None) -> None:
 
 def clear_model_cache() -> None:
     """Forget the in-process FE models, so every timed point builds its own."""
-    from endoforce.wall.continuum import build_continuum_model
+    from endoforce.forces.wall.continuum import build_continuum_model
 
     build_continuum_model.cache_clear()
 

@@ -19,11 +19,11 @@ from pathlib import Path
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from endoforce.balance import compute_forces
+from endoforce.forces.balance import compute_forces
+from endoforce.forces.shape import GaussianShape
+from endoforce.forces.wall.contact import solve_contact
+from endoforce.forces.wall.continuum import build_continuum_model, model_for
 from endoforce.params import Params
-from endoforce.shape import GaussianShape
-from endoforce.wall.contact import solve_contact
-from endoforce.wall.continuum import build_continuum_model, model_for
 
 
 def _cpu() -> str:

@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 
 from endoforce.actin.options import GrowthOptions
-from endoforce.balance import compute_forces
+from endoforce.forces.balance import compute_forces
 from endoforce.inverse import ForwardFailure, GaussNewtonOptions, InversionOptions, invert
 from endoforce.params import Params
 

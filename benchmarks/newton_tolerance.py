@@ -16,7 +16,7 @@ import numpy as np
 
 from endoforce.actin import continuation
 from endoforce.actin.options import GrowthOptions
-from endoforce.balance import compute_forces
+from endoforce.forces.balance import compute_forces
 from endoforce.inverse import InversionOptions, invert
 from endoforce.params import Params
 

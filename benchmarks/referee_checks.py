@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 
 from endoforce.actin.options import GrowthOptions, Stop
-from endoforce.balance import compute_forces, first_pull_to_push_crossing
+from endoforce.forces.balance import compute_forces, first_pull_to_push_crossing
 from endoforce.inverse import GaussNewtonOptions, InversionOptions, invert
 from endoforce.inverse.fe import FEForwardModel
 from endoforce.inverse.forward import ForwardFailure, GrowthBasis

@@ -9,7 +9,7 @@ Run: ``python examples/ex01_baseline_forces.py``.
 """
 
 from endoforce import Params
-from endoforce.balance import compute_forces
+from endoforce.forces.balance import compute_forces
 
 
 def main() -> dict[str, float]:

@@ -13,8 +13,8 @@ Run: ``python examples/ex02_flat_membrane_wall.py``.
 import numpy as np
 
 from endoforce import Params
-from endoforce.balance import forces_grid, solve_wall
-from endoforce.shape import GaussianShape
+from endoforce.forces.balance import forces_grid, solve_wall
+from endoforce.forces.shape import GaussianShape
 
 
 def main() -> dict[str, float]:

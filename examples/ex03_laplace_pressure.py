@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from endoforce import Params
-from endoforce.membrane import helfrich_force
+from endoforce.forces.membrane import helfrich_force
 
 
 @dataclass(frozen=True)

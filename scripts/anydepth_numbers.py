@@ -37,11 +37,11 @@ TOMO14 = REPO / "tests" / "data" / "actincme" / "Membrane_2018June_Tomo14_Early_
 def coat_rows() -> list[dict[str, Any]]:
     """The paper's stage four ways: flat/full coat x normal/axial force (continuum wall), and
     the growth profile fitted to the flat and full coat's normal-direction f_A."""
-    from endoforce.balance import forces_grid, solve_balance
+    from endoforce.forces.balance import forces_grid, solve_balance
+    from endoforce.forces.meridian import Meridian
+    from endoforce.forces.shape import GaussianShape
     from endoforce.inverse import invert
-    from endoforce.meridian import Meridian
     from endoforce.params import Params
-    from endoforce.shape import GaussianShape
 
     params = Params()
     shape = GaussianShape.from_params(params)
@@ -84,9 +84,9 @@ def render_coat(rows: list[dict[str, Any]]) -> str:
 def tether_numbers() -> dict[str, Any]:
     """A tether pulled from a flat membrane (baseline kappa_B and sigma, no coat, no pressure,
     axial force over 4 pi nm^2): the force-depth curve from 5 to 400 nm (docs/model.md §12.8)."""
-    from endoforce.meridian.continuation import continuation
-    from endoforce.meridian.forward import ForwardProblem
     from endoforce.params import Params
+    from endoforce.shapes.continuation import continuation
+    from endoforce.shapes.forward import ForwardProblem
 
     p = Params()
     problem = ForwardProblem(kappa_B=p.kappa_B, lambda_far=p.sigma)
@@ -123,12 +123,12 @@ def closed_loop_rows(n_bands: int = 20) -> list[dict[str, Any]]:
     required_force -> the recovered total axial force against the imposed one."""
     import tempfile
 
-    from endoforce.coat import Coat
-    from endoforce.forces_stage import required_force
-    from endoforce.meridian.continuation import continuation
-    from endoforce.meridian.forward import ForwardProblem
-    from endoforce.meridian.loads import ActinLoad
-    from endoforce.meridian.synthetic import write_synthetic_tracings
+    from endoforce.app.files import write_synthetic_tracings
+    from endoforce.forces.coat import Coat
+    from endoforce.forces.stage import required_force
+    from endoforce.shapes.continuation import continuation
+    from endoforce.shapes.forward import ForwardProblem
+    from endoforce.shapes.loads import ActinLoad
 
     rows = []
     inverse = dict(wall="none", coat="full", coat_along="area", force_direction="normal",
@@ -192,8 +192,8 @@ def render_loop(rows: list[dict[str, Any]]) -> str:
 def tomo14_numbers(n_bands: int = 50) -> dict[str, Any]:
     """The shipped actincme tracing (SK-MEL-2 cells: no wall, no turgor) with the wall-free
     preset, the arc-length spline and bootstrap bands over its halves."""
+    from endoforce.app.stages import forces
     from endoforce.params import Params
-    from endoforce.stages import forces
 
     params = Params.from_toml(REPO / "presets" / "mammalian.toml")
     run = forces(params, profiles=[TOMO14], voxel_nm=1.0, wall="none", profile_fit="spline",
@@ -233,7 +233,7 @@ def blocks() -> dict[str, str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from endoforce.docnumbers import update_page
+    from endoforce.app.docnumbers import update_page
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true", help="exit 1 if the page is stale")

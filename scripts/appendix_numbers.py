@@ -46,7 +46,7 @@ def _cell(b: Any) -> str:
 
 
 def render_spring_bed() -> str:
-    from endoforce.balance import compute_forces
+    from endoforce.forces.balance import compute_forces
     from endoforce.params import Params
 
     lines = ["| row | continuum, with f_M, f_CGP | continuum, bare | spring k = E_W/h_W, bare "
@@ -101,8 +101,8 @@ def render_table_a2(rows: list[dict[str, str]]) -> str:
 def render_fig_a5() -> str:
     """The start-profile family of Fig. A5, each grown (nonlinear, full magnitude) until its
     peak pull equals the required one, and compared with f_A."""
-    from endoforce.appendix import start_profile_family
-    from endoforce.balance import first_pull_to_push_crossing
+    from endoforce.app.appendix import start_profile_family
+    from endoforce.forces.balance import first_pull_to_push_crossing
     from endoforce.inverse.metrics import fit_error
 
     b, runs = start_profile_family()
@@ -121,7 +121,7 @@ def render_fig_a5() -> str:
 
 
 def render_wall_sensitivity() -> str:
-    from endoforce.wall_sensitivity import wall_sensitivity
+    from endoforce.forces.wall_sensitivity import wall_sensitivity
 
     lines = ["| wall | R'_W (P0 = 0.5) | R'_W at 0.25 / 0.75 MPa | R'_W range over "
              "(f_W + P0) -+ alpha_T | range, contact nonlinearity only |", "|---|---|---|---|---|"]
@@ -136,7 +136,7 @@ def render_wall_sensitivity() -> str:
 
 
 def render_spring_calibration() -> str:
-    from endoforce.calibrate import F_A_PAPER_PN, calibrate_spring
+    from endoforce.forces.calibrate import F_A_PAPER_PN, calibrate_spring
 
     c = calibrate_spring()
     return "\n".join([
@@ -150,7 +150,7 @@ def render_spring_calibration() -> str:
 
 
 def render_linear_gn() -> str:
-    from endoforce.balance import compute_forces
+    from endoforce.forces.balance import compute_forces
     from endoforce.inverse import invert
     from endoforce.params import Params
 
@@ -178,7 +178,7 @@ def main(argv: list[str] | None = None) -> int:
             "calibration.md": [("spring_calibration", render_spring_calibration())],
             "inversion.md": [("linear_gn", render_linear_gn())],
         }
-    from endoforce.docnumbers import update_page
+    from endoforce.app.docnumbers import update_page
 
     return max(update_page(DOCS / doc, dict(items), check=args.check, label=f"docs/{doc}")
                for doc, items in blocks.items())

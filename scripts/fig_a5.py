@@ -20,13 +20,13 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def main(argv: list[str] | None = None) -> int:
-    from endoforce.actin.figures import start_profiles_figure
-    from endoforce.plots import save
+    from endoforce.app.actin_figures import start_profiles_figure
+    from endoforce.app.plots import save
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=REPO / "docs" / "figures" / "fig_a5.png")
     args = ap.parse_args(argv)
-    from endoforce.appendix import start_profile_family
+    from endoforce.app.appendix import start_profile_family
 
     b, runs = start_profile_family()
     args.out.parent.mkdir(parents=True, exist_ok=True)

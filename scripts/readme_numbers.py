@@ -83,7 +83,7 @@ def _e(x: float, digits: int = 1) -> str:
 def render_baseline(n: dict[str, Any]) -> str:
     history = ", ".join(_g(v) for v in n["paper_history"])
     rows = [
-        ("beta (the one calibration: R_W = 48 nm; `python -m endoforce.calibrate`)",
+        ("beta (the one calibration: R_W = 48 nm; `python -m endoforce.app.calibrate`)",
          f"{_e(n['beta'], 4)} nm⁻² (e-folding radius {n['e_fold_nm']:.1f} nm)", "not printed"),
         ("R_W", f"{n['R_W']:.2f} nm", "48 nm"),
         ("F_A (follows from the physics, no tuning)", f"{n['F_A']:.0f} pN", "2800 pN"),

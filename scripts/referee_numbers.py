@@ -229,7 +229,7 @@ def main(argv: list[str] | None = None) -> int:
     checks = load_checks()
     with tempfile.TemporaryDirectory() as tmp:
         results = checks.run_checks(args.cache or Path(tmp))
-    from endoforce.docnumbers import update_page
+    from endoforce.app.docnumbers import update_page
 
     blocks = {name: render(results[check]) for name, (check, render) in RENDER.items()}
     blocks["findings"] = render_findings(results)

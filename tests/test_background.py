@@ -1,4 +1,4 @@
-"""Work in the background (endoforce.background): the same figures as inline, failures named,
+"""Work in the background (endoforce.app.background): the same figures as inline, failures named,
 calls returning their value or raising their error, a lost process reported, and the parent's
 own files kept."""
 
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from endoforce.background import (
+from endoforce.app.background import (
     DrawingError,
     Worker,
     background,
@@ -156,7 +156,7 @@ def test_arguments_that_do_not_pickle_are_drawn_here(tmp_path):
 
 
 FRESH = """
-from endoforce.background import Worker
+from endoforce.app.background import Worker
 class TwoArgError(Exception):  # pickles, but does not unpickle (its __init__ takes two)
     def __init__(self, a, b):
         super().__init__(f"{a}/{b}")

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from endoforce.balance import balance_numbers, compute_forces, first_pull_to_push_crossing
+from endoforce.forces.balance import balance_numbers, compute_forces, first_pull_to_push_crossing
 from endoforce.params import Params
 
 
@@ -45,16 +45,16 @@ def test_coat_lowers_the_pull_and_gaussian_curvature_term_is_negligible(params):
 def test_flat_membrane_needs_no_actin_force():
     params = Params(A=0.0, H0=0.0)
     r = np.linspace(0, 100, 1001)
-    from endoforce.shape import GaussianShape
-    from endoforce.wall import solve_spring_wall
+    from endoforce.forces.shape import GaussianShape
+    from endoforce.forces.wall import solve_spring_wall
 
     res = solve_spring_wall(GaussianShape(0.0, 2e-3), params, r)
     assert np.allclose(-(params.P0 + res.f_W_mpa), 0, atol=1e-9)
 
 
 def test_psi_polynomial_f_M_has_edge_artefacts_unless_fitted_wider(params):
-    from endoforce.profile import PsiPolynomialShape, fit_psi_polynomial
-    from endoforce.shape import GaussianShape
+    from endoforce.forces.profile import PsiPolynomialShape, fit_psi_polynomial
+    from endoforce.forces.shape import GaussianShape
 
     gauss = GaussianShape.from_params(params)
     base = compute_forces(params, wall="spring")

@@ -7,7 +7,7 @@ import pytest
 from tests.conftest import EXAMPLE_PROFILES, SHARED_DATA
 from typer.testing import CliRunner
 
-from endoforce.cli import app
+from endoforce.app.cli import app
 from endoforce.params import Params
 
 runner = CliRunner()
@@ -173,11 +173,11 @@ def test_run_end_to_end_writes_every_file_and_key_of_the_output_contract(tmp_pat
 
 def test_command_line_choices_are_the_registered_methods_and_walls():
     import endoforce.choices
-    from endoforce.balance import WALL_MODELS, solve_wall
-    from endoforce.cli import InvertMethod, WallChoice
+    from endoforce.app.cli import InvertMethod, WallChoice
+    from endoforce.forces.balance import WALL_MODELS, solve_wall
+    from endoforce.forces.profile import PSI_FIT_MAX_NM
+    from endoforce.forces.shape import GaussianShape
     from endoforce.inverse import METHODS
-    from endoforce.profile import PSI_FIT_MAX_NM
-    from endoforce.shape import GaussianShape
 
     assert [m.value for m in InvertMethod] == list(METHODS)
     assert [w.value for w in WallChoice] == list(WALL_MODELS)
@@ -189,15 +189,16 @@ def test_command_line_choices_are_the_registered_methods_and_walls():
         solve_wall("no-such-wall", shape, Params(), r)
 
 
-#: Heavy packages that ``import endoforce.cli`` (and so ``endoforce --help``) must not load.
+#: Heavy packages that ``import endoforce.app.cli`` (and so ``endoforce --help``) must not load.
 HEAVY = ("numpy", "scipy", "scipy.integrate", "ngsolve", "netgen", "matplotlib", "dask",
          "xarray", "h5netcdf", "imodmodel", "pydantic")
 
 
-@pytest.mark.parametrize("code", ["import endoforce.cli",
+@pytest.mark.parametrize("code", ["import endoforce.app.cli",
                                   "import sys; sys.argv = ['endoforce', '--help']\n"
-                                  "import endoforce.cli\n"
-                                  "try:\n    endoforce.cli.app()\nexcept SystemExit:\n    pass"])
+                                  "import endoforce.app.cli\n"
+                                  "try:\n    endoforce.app.cli.app()\n"
+                                  "except SystemExit:\n    pass"])
 def test_importing_the_cli_and_its_help_loads_no_heavy_package(code):
     """Structural start-up check (issue 11), in a fresh interpreter: the command bodies import
     their stages; the module itself only typer, rich and light endoforce modules."""
@@ -296,7 +297,7 @@ def test_growth_stops_at_the_required_peak_with_a_target_else_at_P0(monkeypatch,
     import types
 
     import endoforce.actin.forward as forward
-    import endoforce.stages as stages
+    import endoforce.app.stages as stages
     from endoforce.params import Params
 
     r = np.linspace(0.0, 100.0, 201)
@@ -327,7 +328,7 @@ def test_report_captions_number_the_figures_as_the_paper():
     fit (docs/model.md §10, Files)."""
     from pathlib import Path
 
-    from endoforce.report import CAPTIONS, figure_order
+    from endoforce.app.report import CAPTIONS, figure_order
 
     assert CAPTIONS["linear_growth_profile"].startswith("Fig. 7 ")
     assert CAPTIONS["linear_growth_force_fit"].startswith("Fig. 7 ")

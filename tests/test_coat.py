@@ -5,14 +5,14 @@ import numpy as np
 import pytest
 
 from endoforce.choices import COAT_VARIANTS
-from endoforce.coat import VARIANTS, Coat, bare_fields, coat_fields
-from endoforce.membrane import coat_force, coat_variants
-from endoforce.meridian.forward import ForwardProblem, solve_depth
-from endoforce.meridian.geometry import Meridian
-from endoforce.meridian.loads import ActinLoad
-from endoforce.meridian.mechanics import solve_membrane
+from endoforce.forces.coat import VARIANTS, Coat, bare_fields, coat_fields
+from endoforce.forces.membrane import coat_force, coat_variants
+from endoforce.forces.meridian.geometry import Meridian
+from endoforce.forces.meridian.mechanics import solve_membrane
+from endoforce.forces.shape import GaussianShape
 from endoforce.params import Params
-from endoforce.shape import GaussianShape
+from endoforce.shapes.forward import ForwardProblem, solve_depth
+from endoforce.shapes.loads import ActinLoad
 
 #: A graph grid of 0.05 nm: the graph path's arc length is a trapezoid sum, the meridian's
 #: Simpson's, and their difference (second order in the step) is below 1e-8 MPa here.

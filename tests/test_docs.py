@@ -57,11 +57,11 @@ def test_docstring_adapter_reads_name_colon_description_entries():
         from griffe_endoforce import rewrite
     finally:
         sys.path.remove(str(REPO / "docs" / "_ext"))
-    doc = ("Solve, see :func:`~endoforce.balance.compute_forces`.\n\nParameters\n----------\n"
-           "r_nm, w_nm : the profile, nm;\n    on one grid.\nparams : model parameters.\n\n"
-           "Returns\n-------\nStudyResult. On Ctrl-C the points\nare kept.\n")
+    doc = ("Solve, see :func:`~endoforce.forces.balance.compute_forces`.\n\nParameters\n"
+           "----------\nr_nm, w_nm : the profile, nm;\n    on one grid.\nparams : model "
+           "parameters.\n\nReturns\n-------\nStudyResult. On Ctrl-C the points\nare kept.\n")
     assert rewrite(doc) == (
-        "Solve, see `endoforce.balance.compute_forces`.\n\nParameters\n----------\n"
+        "Solve, see `endoforce.forces.balance.compute_forces`.\n\nParameters\n----------\n"
         "r_nm\n    the profile, nm;\n    on one grid.\nw_nm\n    the profile, nm;\n"
         "    on one grid.\nparams\n    model parameters.\n\nReturns\n-------\nStudyResult\n"
         "    On Ctrl-C the points\n    are kept.\n")

@@ -2,7 +2,7 @@
 
 import pytest
 
-from endoforce import estimates as est
+from endoforce.forces import estimates as est
 
 
 def test_stokes_drag_is_0p3e_minus3_pN():
@@ -34,7 +34,7 @@ def test_packing_fraction_and_concentration_scale_with_filaments():
 def test_paper_actin_copies_give_millimolar_and_a_dense_network():
     # 5000 subunits in a 100 nm hemisphere (2.09e-18 L): 5000 / N_A / V = 3.96 mM (hand
     # arithmetic, to 0.5 %); the filaments fill about a quarter of the volume (7 nm, 2.7 nm/sub)
-    from endoforce.estimates import copies_concentration_mM, copies_packing_fraction
+    from endoforce.forces.estimates import copies_concentration_mM, copies_packing_fraction
 
     assert copies_concentration_mM(5000) == pytest.approx(3.964, rel=5e-3)
     assert copies_concentration_mM(10000) == pytest.approx(2 * copies_concentration_mM(5000))

@@ -10,12 +10,12 @@ import pytest
 from tests.conftest import EXAMPLE_PROFILES, SHARED_DATA
 from tests.layout import assert_laid_out
 
-from endoforce.background import _build
+from endoforce.app.background import _build
+from endoforce.app.stages import forces
 from endoforce.params import Params
-from endoforce.stages import forces
 
 TOMO14 = SHARED_DATA / "Membrane_2018June_Tomo14_Early_Invagination.txt"
-#: The figures laid out with fixed margins (endoforce.plots.fixed_margins), and their axes.
+#: The figures laid out with fixed margins (endoforce.app.plots.fixed_margins), and their axes.
 FIXED = {"forces.png": 2, "coat_force.png": 1, "profile.png": 1, "membrane_force.png": 2}
 
 CASES = {
@@ -49,7 +49,7 @@ def test_the_figures_are_drawn_without_scipy(jobs, tmp_path):
     """What the background process imports to draw them: matplotlib, numpy, endoforce's
     result and figure modules, no scipy (0.4 s of every drawing process's start)."""
     code = ("import pickle, sys\n"
-            "from endoforce.background import draw_jobs\n"
+            "from endoforce.app.background import draw_jobs\n"
             "failures = draw_jobs(pickle.loads(sys.stdin.buffer.read()))\n"
             "print(failures, sorted(m for m in sys.modules if m.split('.')[0] == 'scipy'))\n")
     res = subprocess.run([sys.executable, "-c", code], input=pickle.dumps(jobs),

@@ -26,10 +26,10 @@ from hypothesis import strategies as st
 from tests.conftest import EXAMPLE_PROFILES, SHARED_DATA
 from typer.testing import CliRunner
 
-import endoforce.forces_stage
-import endoforce.stages
+import endoforce.app.stages
+import endoforce.forces.stage
 import endoforce.study.runner
-from endoforce.cli import app
+from endoforce.app.cli import app
 
 runner = CliRunner()
 #: Examples per test: 50 in the suite (all seven tests ~10 s); ENDOFORCE_FUZZ_EXAMPLES=1000 for
@@ -48,7 +48,7 @@ def _accepted(*args: Any, **kwargs: Any) -> None:
 
 @pytest.fixture
 def stub_physics(monkeypatch):
-    monkeypatch.setattr(endoforce.forces_stage, "compute_forces", _accepted)
+    monkeypatch.setattr(endoforce.forces.stage, "compute_forces", _accepted)
     real_load = endoforce.study.runner.load_study
 
     def load_then_stop(study: Any) -> None:

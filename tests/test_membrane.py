@@ -7,7 +7,7 @@ import pytest
 from scipy.integrate import trapezoid
 
 from endoforce.choices import COAT_VARIANTS
-from endoforce.membrane import (
+from endoforce.forces.membrane import (
     coat_force,
     geometry,
     helfrich_force,
@@ -15,8 +15,8 @@ from endoforce.membrane import (
     mean_curvature_derivatives,
     surface_divergence,
 )
+from endoforce.forces.shape import GaussianShape
 from endoforce.params import Params
-from endoforce.shape import GaussianShape
 
 
 @dataclass(frozen=True)

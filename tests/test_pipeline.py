@@ -9,9 +9,9 @@ from typer.testing import CliRunner
 import endoforce
 from endoforce import Params
 from endoforce.actin.options import GrowthOptions
-from endoforce.cli import app
+from endoforce.app.cli import app
+from endoforce.app.stages import forces
 from endoforce.results import Status
-from endoforce.stages import forces
 
 COARSE = GrowthOptions(h_face_nm=4.0)
 TIMING_KEYS = {"timing_s", "wall_time_s", "forces_elapsed_s", "inversion_elapsed_s",
@@ -105,13 +105,13 @@ def test_run_without_figures_writes_a_report_of_tables_only(tmp_path):
 def test_forces_stage_names_the_traced_files_in_an_input_error(monkeypatch):
     from tests.conftest import EXAMPLE_PROFILES
 
-    import endoforce.forces_stage
-    from endoforce.tracings import ProfileError
+    import endoforce.forces.stage
+    from endoforce.forces.tracings import ProfileError
 
     def no_crossing(*args, **kwargs):
         raise ValueError("f_A pulls but never changes to pushing inside R_A: no R_W")
 
-    monkeypatch.setattr(endoforce.forces_stage, "compute_forces", no_crossing)
+    monkeypatch.setattr(endoforce.forces.stage, "compute_forces", no_crossing)
     with pytest.raises(ProfileError) as err:
         forces(Params(), profiles=[EXAMPLE_PROFILES], wall="spring", figures=False)
     assert str(err.value).startswith(f"{EXAMPLE_PROFILES}: mean profile: f_A pulls")

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from tests.conftest import EXAMPLE_PROFILES, SHARED_DATA
 
-from endoforce.profile import (
+from endoforce.forces.profile import (
     ProfileError,
     SkippedContour,
     TracedProfile,
@@ -14,8 +14,13 @@ from endoforce.profile import (
     mean_from_halves,
     split_halves,
 )
-from endoforce.shape import GaussianShape, PsiPolynomialShape, fit_psi_polynomial
-from endoforce.tracings import read_csv_profiles, read_model2point, read_profiles, read_tracing
+from endoforce.forces.shape import GaussianShape, PsiPolynomialShape, fit_psi_polynomial
+from endoforce.forces.tracings import (
+    read_csv_profiles,
+    read_model2point,
+    read_profiles,
+    read_tracing,
+)
 
 TOMO14 = SHARED_DATA / "Membrane_2018June_Tomo14_Early_Invagination.txt"
 AUGUST27 = SHARED_DATA / "Membrane_TomoAugust_27_earlyCME.txt"
@@ -219,7 +224,7 @@ def test_bootstrap_depth_weights_count_draws_and_reduce_to_the_plain_mean():
 
 
 def test_compute_forces_takes_exactly_one_profile_source():
-    from endoforce.balance import compute_forces
+    from endoforce.forces.balance import compute_forces
     from endoforce.params import Params
 
     with pytest.raises(ValueError, match="either shape= or profiles=, not both"):
@@ -230,7 +235,7 @@ def test_compute_forces_takes_exactly_one_profile_source():
 
 
 def test_real_tracing_reaches_compute_forces_like_the_cli():
-    from endoforce.balance import compute_forces
+    from endoforce.forces.balance import compute_forces
     from endoforce.params import Params
 
     ps = load_profiles(TOMO14, voxel_nm=1.0)

@@ -4,7 +4,16 @@ tables, the command line's choices and the study schema's allowed values all equ
 import pytest
 
 import endoforce.choices as choices
-from endoforce import balance, coat, membrane, params
+from endoforce import params
+from endoforce.app.cli_options import (
+    CoatAlongChoice,
+    CoatChoice,
+    DirectionChoice,
+    ForcesWallChoice,
+    MembraneFormChoice,
+    WallChoice,
+)
+from endoforce.app.shape_run import ShapeOptions
 from endoforce.choices import (
     COAT_COORDINATES,
     COAT_MODELS,
@@ -14,16 +23,9 @@ from endoforce.choices import (
     WALLS,
     Registry,
 )
-from endoforce.cli_options import (
-    CoatAlongChoice,
-    CoatChoice,
-    DirectionChoice,
-    ForcesWallChoice,
-    MembraneFormChoice,
-    WallChoice,
-)
-from endoforce.meridian import loads, mechanics
-from endoforce.meridian.shape_run import ShapeOptions
+from endoforce.forces import balance, coat, membrane
+from endoforce.forces.meridian import mechanics
+from endoforce.shapes import loads
 from endoforce.study import StudyError, load_study
 from endoforce.study.stages import FORCES_OPTIONS
 
@@ -70,9 +72,9 @@ def test_walls():
 def test_the_balance_refuses_an_unknown_wall():
     import numpy as np
 
-    from endoforce.meridian.geometry import Meridian
+    from endoforce.forces.meridian.geometry import Meridian
+    from endoforce.forces.shape import GaussianShape
     from endoforce.params import Params
-    from endoforce.shape import GaussianShape
 
     m = Meridian.from_graph(GaussianShape.from_params(Params()), np.linspace(0.0, 100.0, 101))
     with pytest.raises(ValueError, match="wall='rubber' is not one of continuum, spring, none"):

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
+from endoforce.forces.shape import GaussianShape
+from endoforce.forces.wall import solve_spring_wall
 from endoforce.params import Params
-from endoforce.shape import GaussianShape
-from endoforce.wall import solve_spring_wall
 
 
 def test_eq13_holds_to_1e_minus_6(params, r_grid):
@@ -30,8 +30,8 @@ def test_stiffer_bed_moves_the_contact_edge_outward(params, r_grid):
 
 def test_shipped_spring_factor_is_the_calibrated_one():
     # docs/calibration.md, "The spring bed": the bare spring bed gives R_W = 48 nm at baseline
-    from endoforce.calibrate import calibrate_spring
-    from endoforce.wall.spring import SPRING_K_FACTOR_CALIBRATED
+    from endoforce.forces.calibrate import calibrate_spring
+    from endoforce.forces.wall.spring import SPRING_K_FACTOR_CALIBRATED
 
     cal = calibrate_spring()
     assert cal.k_factor == pytest.approx(SPRING_K_FACTOR_CALIBRATED, rel=1e-5)
@@ -43,7 +43,7 @@ def test_shipped_spring_factor_is_the_calibrated_one():
 def test_spring_bed_depends_on_turgor_and_stiffness_only_through_P0_over_k():
     # f_W = -k max(0, w + delta) with delta from eq. 13: (P0, k) -> (2 P0, 2 k) scales f_W and
     # delta' = delta, so f_A doubles and R_W stays (why E_W x0.25 equals P0 x4 in Table A4)
-    from endoforce.balance import compute_forces
+    from endoforce.forces.balance import compute_forces
 
     p = Params()
     a = compute_forces(p.replace(P0=2.0), wall="spring", include_membrane=False,
@@ -56,7 +56,7 @@ def test_spring_bed_depends_on_turgor_and_stiffness_only_through_P0_over_k():
 
 @pytest.mark.parametrize("bad", [0.0, -1.0, "stiff", True])
 def test_bad_spring_factor_is_a_clear_error(bad):
-    from endoforce.balance import compute_forces
+    from endoforce.forces.balance import compute_forces
 
     with pytest.raises(ValueError, match="k_factor"):
         compute_forces(Params(), wall="spring", wall_options={"k_factor": bad})

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from endoforce.cli import app
+from endoforce.app.cli import app
 from endoforce.params import Params
 
 meshio = pytest.importorskip("meshio")
@@ -31,7 +31,7 @@ def read_fields(path, expected):
 
 @pytest.fixture(scope="module")
 def baseline_forces(tmp_path_factory):
-    from endoforce.stages import forces
+    from endoforce.app.stages import forces
 
     out = tmp_path_factory.mktemp("forces")
     lines = []
@@ -50,7 +50,7 @@ def test_wall_vtu_files_are_written_with_their_fields(baseline_forces):
 def test_recovered_wall_stress_carries_the_turgor_force(baseline_forces):
     """The cell wall's sigma_zz on the contact face integrates (2 pi r) to -P0 pi R_A^2 (eq. 13),
     evaluated from the recovered field and from the points of the file."""
-    from endoforce.wall.vtk import recover_wall_fields
+    from endoforce.app.wall_vtk import recover_wall_fields
 
     run, out, _ = baseline_forces
     b = run.balance
@@ -83,7 +83,7 @@ def test_membrane_bottom_follows_the_profile_shifted_by_delta(baseline_forces):
 
 
 def test_spring_wall_writes_no_vtu_and_says_so(tmp_path):
-    from endoforce.stages import forces
+    from endoforce.app.stages import forces
 
     lines = []
     forces(Params(), wall="spring", out_dir=tmp_path, figures=False, vtk=True,
@@ -96,7 +96,7 @@ def test_spring_wall_writes_no_vtu_and_says_so(tmp_path):
 def test_actin_vtu_holds_the_grown_network(tmp_path):
     """actin.vtu of a growth run: J_e in (0, 2], u_z = 0 on the membrane face Z = 0, and
     -sigma_zz there is the traction f_sim the run reports (docs/model.md §7)."""
-    from endoforce.stages import growth
+    from endoforce.app.stages import growth
 
     run = growth(Params(), target=False, out_dir=tmp_path, figures=False, vtk=True)
     points, fields = read_fields(tmp_path / "actin.vtu", ACTIN_FIELDS)
@@ -127,7 +127,7 @@ def test_vtk_flag_is_documented_in_the_commands_help():
 
 @pytest.mark.slow
 def test_run_writes_the_wall_and_the_regrown_network(tmp_path):
-    from endoforce.pipeline import run
+    from endoforce.app.pipeline import run
 
     result = run(Params(), out_dir=tmp_path, linear_fit=False, figures=False, vtk=True)
     assert result.forces.balance.R_W_nm == pytest.approx(48.00, abs=0.005)

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from endoforce.cli import app
+from endoforce.app.cli import app
+from endoforce.forces.wall_sensitivity import wall_sensitivity, zero_crossing_nm
 from endoforce.params import Params
-from endoforce.wall_sensitivity import wall_sensitivity, zero_crossing_nm
 
 
 def test_cli_writes_the_contract_files(tmp_path):
@@ -49,8 +49,8 @@ def test_spring_R_W_prime_is_where_the_bed_pushes_with_P0():
     # spring bed: f_W + P0 = 0 where k (w + delta) = P0, a closed form on the Gaussian
     params = Params()
     sens = wall_sensitivity(params, wall="spring")
-    from endoforce.shape import GaussianShape
-    from endoforce.wall.spring import solve_spring_wall
+    from endoforce.forces.shape import GaussianShape
+    from endoforce.forces.wall.spring import solve_spring_wall
 
     wall = solve_spring_wall(GaussianShape.from_params(params), params, sens.r_nm)
     w_star = params.P0 / params.k_spring_mpa_per_nm - wall.delta_nm

@@ -29,7 +29,7 @@ def cli_help(args: list[str]) -> str:
     """What ``endoforce ARGS --help`` prints; raises if the command fails."""
     from typer.testing import CliRunner
 
-    from endoforce.cli import app
+    from endoforce.app.cli import app
 
     result = CliRunner().invoke(app, [*args, "--help"], prog_name="endoforce", env=HELP_ENV)
     if result.exit_code != 0:

@@ -20,7 +20,7 @@ Default meshes; the forces stage takes about a second.
 # 1.0 nm per voxel for illustration; use your own tomogram's pixel size.
 from pathlib import Path
 
-from endoforce.tracings import read_tracing
+from endoforce.forces.tracings import read_tracing
 
 DATA = Path("../../tests/data/actincme")  # the gallery runs this script from docs/tutorials
 TOMO14 = DATA / "Membrane_2018June_Tomo14_Early_Invagination.txt"
@@ -34,13 +34,13 @@ for skipped in tracing.skipped:
 # %%
 # ## The forces from the traced profile
 #
-# `endoforce.stages.forces(profiles=[...], voxel_nm=..., profile_fit="gaussian")` is
+# `endoforce.app.stages.forces(profiles=[...], voxel_nm=..., profile_fit="gaussian")` is
 # `endoforce forces --profiles FILE --voxel-nm 1.0 --profile-fit gaussian`: the paper's path.
 # Each profile is oriented, its axis found and split into two halves; the halves are averaged
 # and a Gaussian w = -A exp(-β r²) + B is fitted, which then replaces the baseline's A and β
 # (docs/model.md §2). A contour without a clear axis is left out, with its reason, never
 # silently:
-from endoforce.stages import forces
+from endoforce.app.stages import forces
 
 stage = forces(profiles=[TOMO14], voxel_nm=VOXEL_NM, profile_fit="gaussian")
 mean = stage.mean_profile
@@ -63,7 +63,7 @@ print(f"F_A = {b.F_A_pN:.0f} pN, R_W = {b.R_W_nm:.1f} nm (P0 = {b.P0_mpa} MPa, c
 # The second file of the data set traces the site as a stack of closed rings, one per slice.
 # Rings are rotationally averaged into one profile, but this one has no clear minimum, so there
 # is no usable profile at all, and the loader says so, naming the file and the contour:
-from endoforce.tracings import ProfileError
+from endoforce.forces.tracings import ProfileError
 
 RINGS = DATA / "Membrane_TomoAugust_27_earlyCME.txt"
 try:
@@ -79,7 +79,7 @@ except ProfileError as error:
 # axis. Then the force balance on that Gaussian: a profile this deep and wide (A above, at
 # 1 nm per voxel, against the yeast baseline's A = 8.8 nm, docs/model.md §1) needs a far
 # larger pull than the yeast baseline's 2800 pN.
-from endoforce import plots
+from endoforce.app import plots
 
 profile_fig = plots.profile_figure(b.shape, mean)
 forces_fig = plots.forces_figure(b)
@@ -95,7 +95,7 @@ forces_fig = plots.forces_figure(b)
 # `presets/mammalian.toml` (P0 = 0, κ_B = 320 pN·nm, σ = 0.02 pN/nm; sources in the file).
 # The total axial force is given twice: the integral of the distributed force and the
 # membrane's stress resultant, the robust one on traced data (docs/model.md §12.5).
-from endoforce.meridian.figures import membrane_force_figure
+from endoforce.app.meridian_figures import membrane_force_figure
 from endoforce.params import Params
 
 mammalian = Params.from_toml(Path("../../presets/mammalian.toml"))

@@ -19,7 +19,7 @@ corrections, about 5 s) on the default growth mesh; `method="gauss-newton"` (the
 #
 # The forces stage gives f_A on the grid r = 0..R_A (nm; f_A in MPa, > 0 pushing).
 from endoforce import Params
-from endoforce.balance import compute_forces
+from endoforce.forces.balance import compute_forces
 
 params = Params()
 b = compute_forces(params, wall="continuum")

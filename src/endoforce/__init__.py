@@ -5,7 +5,7 @@ f_A(r) needed to overcome turgor, membrane bending, the coat and the cell wall, 
 profile g(r) that generates it. The model: ``docs/model.md``; the layout: ``docs/architecture.md``.
 
 ``endoforce.run(out_dir="out")`` does what ``endoforce run --out out`` does and returns its
-:class:`~endoforce.pipeline.RunResult`.
+:class:`~endoforce.app.pipeline.RunResult`.
 """
 
 from typing import Any
@@ -19,7 +19,7 @@ __version__ = "0.1.0"  # the one place the version is written (pyproject reads i
 def __getattr__(name: str) -> Any:
     # The pipeline pulls in NGSolve and matplotlib: load it on first use, not on import.
     if name == "run":
-        from endoforce.pipeline import run
+        from endoforce.app.pipeline import run
 
         return run
     raise AttributeError(f"module 'endoforce' has no attribute {name!r}")

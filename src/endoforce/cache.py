@@ -3,7 +3,8 @@ the condensed continuum-wall model (docs/wall.md, "Cache") and the growth body's
 discretisation (docs/growth.md, "Cache").
 
 Both depend only on a few parameters and the mesh options (their *key*): the condensed wall
-(:class:`endoforce.wall.continuum.ContinuumWallModel`) never on the membrane profile, the growth
+(:class:`endoforce.forces.wall.continuum.ContinuumWallModel`) never on the membrane profile, the
+growth
 discretisation (:class:`endoforce.actin.discretisation.Discretisation`) only on R_A and the FE
 options. Building either takes NGSolve's import and a meshing and an assembly in every fresh
 ``endoforce forces``, ``growth``, ``invert`` or ``run`` (benchmarks/RESULTS.md). Once built,

@@ -3,11 +3,12 @@ that imports nothing heavy (standard library only).
 
 Each registry is one table of names with a one-line description: the wall models, the membrane
 force forms, the coat variants, the coat models of the shape equation, the directions of the
-actin force and the coat's coordinates. The command line's choices (:mod:`endoforce.cli_options`),
+actin force and the coat's coordinates. The command line's choices
+(:mod:`endoforce.app.cli_options`),
 the study schema (:mod:`endoforce.study`), the parameter check of ``cgp_variant``
 (:mod:`endoforce.params`) and the solvers' dispatch tables are all derived from these, so that
 adding a name is one entry here and one in its dispatch (tests/test_registries.py fails while the
-two differ). Importing :mod:`endoforce.cli` stays free of scipy, NGSolve and matplotlib
+two differ). Importing :mod:`endoforce.app.cli` stays free of scipy, NGSolve and matplotlib
 (tests/test_cli.py).
 """
 
@@ -85,7 +86,7 @@ class Registry:
 
 
 #: Wall models (docs/model.md §5, §12.6). The graph balance dispatches the graph ones in
-#: ``endoforce.balance.WALL_SOLVERS``; membranes of any depth add "none".
+#: ``endoforce.forces.balance.WALL_SOLVERS``; membranes of any depth add "none".
 WALLS = Registry("wall", (
     Choice("continuum", "two-layer elastic contact by finite elements (docs/model.md §5)"),
     Choice("spring", "spring bed of stiffness E_W / h_W (docs/model.md §5)"),
@@ -93,7 +94,7 @@ WALLS = Registry("wall", (
 ))
 
 #: Forms of the bare membrane's force f_M (docs/model.md §3), dispatched by
-#: ``endoforce.membrane.FORMS``.
+#: ``endoforce.forces.membrane.FORMS``.
 MEMBRANE_FORMS = Registry("form", (
     Choice("full", "the full shape equation, Gaussian-curvature term included (§3)"),
     Choice("paper", "the paper's eq. 2, without the Gaussian-curvature term (§3)"),
@@ -102,7 +103,7 @@ MEMBRANE_FORMS = Registry("form", (
 ))
 
 #: Coat variants, the parameter ``cgp_variant`` (docs/model.md §4), dispatched by
-#: ``endoforce.coat.VARIANTS``.
+#: ``endoforce.forces.coat.VARIANTS``.
 COAT_VARIANTS = Registry("cgp_variant", (
     Choice("tanh", "kappa_i a tanh step at s0, C_i = H0 (the paper's, §4)"),
     Choice("gaussian", "kappa_i a Gaussian of width Delta_s, C_i = H0 (§4)"),
@@ -110,7 +111,7 @@ COAT_VARIANTS = Registry("cgp_variant", (
 ))
 
 #: The coat in the shape equation of membranes of any depth (docs/model.md §12.3), dispatched
-#: by ``endoforce.meridian.mechanics.COAT_TERMS``.
+#: by ``endoforce.forces.meridian.mechanics.COAT_TERMS``.
 COAT_MODELS = Registry("coat", (
     Choice("none", "no coat term (for tests)", offered=False),
     Choice("flat", "the paper's f_CGP = Lap_s(kappa_i C_i), the small-slope limit (§12.3)"),
@@ -126,14 +127,14 @@ DIRECTIONS = Registry("direction", (
 ))
 
 #: The coordinate the coat is given along (docs/model.md §12.2), dispatched by
-#: ``endoforce.coat.COORDINATES``.
+#: ``endoforce.forces.coat.COORDINATES``.
 COAT_COORDINATES = Registry("along", (
     Choice("arc", "arc length s from the pole, the paper's (§4)"),
     Choice("area", "membrane area A(s) from the pole, Hassinger et al. 2017 (§12.2)"),
 ))
 
 # Derived views under the names other modules import.
-#: The wall models of the graph balance, :func:`endoforce.balance.solve_wall` (§5).
+#: The wall models of the graph balance, :func:`endoforce.forces.balance.solve_wall` (§5).
 WALL_MODELS: tuple[str, ...] = WALLS.graph
 #: Wall models of the forces of membranes of any depth (§12.6): §5's and none.
 FORCES_WALLS: tuple[str, ...] = WALLS.names

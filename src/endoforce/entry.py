@@ -1,4 +1,4 @@
-"""The ``endoforce`` console command: the typer app of :mod:`endoforce.cli`, then a quick exit.
+"""The ``endoforce`` console command: the typer app of :mod:`endoforce.app.cli`, then a quick exit.
 
 Once a command has returned, every file is written and closed and the background processes are
 joined; what the interpreter's teardown then does is free memory: 0.15-0.3 s of NGSolve,
@@ -28,7 +28,7 @@ def exit_status(code: object) -> int:
 
 def main() -> None:
     """Run the command line; exit without the interpreter's teardown (module docstring)."""
-    from endoforce.cli import app
+    from endoforce.app.cli import app
 
     try:
         app()

@@ -139,7 +139,7 @@ def test_the_ngsolve_body_is_built_on_demand_at_the_models_state(folder):
 def test_a_fresh_growth_stage_with_a_warm_cache_imports_no_ngsolve(folder):
     """``endoforce growth`` (its stage, with the forces for its stop target) of a later process:
     neither the wall nor the network needs NGSolve once both are on disk."""
-    script = ("import sys; from endoforce.stages import growth; "
+    script = ("import sys; from endoforce.app.stages import growth; "
               "r = growth(figures=False); "
               "print(r.growth.converged, 'ngsolve' in sys.modules)")
     env = {**os.environ, cache.ENV: str(folder)}

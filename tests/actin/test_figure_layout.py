@@ -3,8 +3,8 @@ nothing of it may be clipped by the figure's edge or overlap another panel."""
 
 from tests.layout import assert_laid_out
 
-from endoforce.actin.figures import growth_figure
 from endoforce.actin.forward import GrowthModel, GrowthOptions, Stop, tanh_profile
+from endoforce.app.actin_figures import growth_figure
 from endoforce.params import Params
 
 COARSE = GrowthOptions(order=2, h_face_nm=8.0, h_far_nm=30.0)
@@ -22,7 +22,7 @@ def test_a_tight_save_switches_the_layout_engine_off(tmp_path):
     from matplotlib.figure import Figure
     from matplotlib.layout_engine import PlaceHolderLayoutEngine
 
-    from endoforce.plots import save
+    from endoforce.app.plots import save
 
     fig = Figure(figsize=(4, 3), layout="constrained")
     ax = fig.subplots()

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from endoforce.actin.body import GrowthBody
-from endoforce.actin.figures import growth_figure
 from endoforce.actin.forward import (
     GrowthConvergenceError,
     GrowthModel,
@@ -18,7 +17,8 @@ from endoforce.actin.forward import (
     default_stop,
     tanh_profile,
 )
-from endoforce.actin.io import read_growth_profile, write_growth_outputs
+from endoforce.app.actin_figures import growth_figure
+from endoforce.app.actin_io import read_growth_profile, write_growth_outputs
 from endoforce.params import Params
 from endoforce.results import Status
 
@@ -180,7 +180,7 @@ def test_growth_profile_csv_spatial_columns_carry_a_force_free_face(grown, tmp_p
 
 
 def test_growth_stage_grows_a_profile_file(tmp_path):
-    from endoforce.stages import growth
+    from endoforce.app.stages import growth
 
     path = tmp_path / "g.csv"
     r = np.linspace(0.0, 100.0, 51)

@@ -3,10 +3,10 @@
 import numpy as np
 from matplotlib.figure import Figure
 
-from endoforce.actin.figures import start_profiles_figure
 from endoforce.actin.profiles import atan_profile, tanh_profile
 from endoforce.actin.result import GrowthResult
-from endoforce.plots import save
+from endoforce.app.actin_figures import start_profiles_figure
+from endoforce.app.plots import save
 
 
 def _result(f: np.ndarray, r: np.ndarray, t: float) -> GrowthResult:

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from endoforce.balance import compute_forces, forces_grid, solve_balance
-from endoforce.envelope import upper_envelope, wall_on_meridian
-from endoforce.meridian import Meridian
+from endoforce.forces.balance import compute_forces, forces_grid, solve_balance
+from endoforce.forces.envelope import upper_envelope, wall_on_meridian
+from endoforce.forces.meridian import Meridian
+from endoforce.forces.shape import GaussianShape
 from endoforce.params import Params
-from endoforce.shape import GaussianShape
 
 
 @pytest.fixture(scope="module")
@@ -100,7 +100,7 @@ def test_upper_envelope_of_a_tube_drops_inside_it_and_the_wall_acts_outside_only
     inside = r < 0.5 * m.r_nm[np.argmax(np.cos(m.psi) < 0.01)]
     assert np.all(env[inside] < m.z_nm[0] + 20)  # the tube's bottom, far below the base
     assert env[-1] == pytest.approx(m.z_nm[-1])
-    from endoforce.wall.base import WallResult
+    from endoforce.forces.wall.base import WallResult
 
     wall = WallResult(r_nm=r, f_W_mpa=-np.ones_like(r), delta_nm=0.0, contact_start_nm=0.0,
                       iterations=0, balance_residual=0.0, model="spring")

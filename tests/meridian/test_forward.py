@@ -7,17 +7,17 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_simpson
 
-from endoforce.coat import Coat
-from endoforce.meridian.continuation import continuation
-from endoforce.meridian.forward import (
+from endoforce.forces.coat import Coat
+from endoforce.params import Params
+from endoforce.results import Status
+from endoforce.shapes.continuation import continuation
+from endoforce.shapes.forward import (
     ForwardProblem,
     axial_resultant,
     solve_depth,
     solve_force,
 )
-from endoforce.meridian.loads import ActinLoad
-from endoforce.params import Params
-from endoforce.results import Status
+from endoforce.shapes.loads import ActinLoad
 
 P = Params()
 #: The tether: flat tense bare membrane, axial point-like force (r_f = 2 nm) at the tip.

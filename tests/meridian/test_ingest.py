@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 from tests.conftest import EXAMPLE_PROFILES, SHARED_DATA
 
-from endoforce.meridian.geometry import Meridian
-from endoforce.meridian.ingest import (
+from endoforce.app.files import write_synthetic_tracings
+from endoforce.forces.meridian.geometry import Meridian
+from endoforce.forces.meridian.ingest import (
     END_MARGIN_NM,
     MAX_DEPTH_RATIO,
     MeanMeridian,
@@ -17,11 +18,11 @@ from endoforce.meridian.ingest import (
     load_meridians,
     split_meridian_halves,
 )
-from endoforce.meridian.synthetic import synthetic_contours, write_synthetic_tracings
+from endoforce.forces.meridian.synthetic import synthetic_contours
+from endoforce.forces.profile import UnusableProfile, load_profiles
+from endoforce.forces.shape import GaussianShape
+from endoforce.forces.tracings import ProfileError, TracedProfile, read_tracing
 from endoforce.params import BETA_DEFAULT
-from endoforce.profile import UnusableProfile, load_profiles
-from endoforce.shape import GaussianShape
-from endoforce.tracings import ProfileError, TracedProfile, read_tracing
 
 TOMO14 = SHARED_DATA / "Membrane_2018June_Tomo14_Early_Invagination.txt"
 #: psi(s) = a s exp(-(s/SIG)^4): rises past 90 degrees to 117 degrees and back to 0 (an Omega

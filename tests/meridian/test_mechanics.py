@@ -5,17 +5,17 @@ import numpy as np
 import pytest
 
 from endoforce.choices import COAT_VARIANTS
-from endoforce.membrane import coat_force, helfrich_force
-from endoforce.meridian import Meridian
-from endoforce.meridian.mechanics import (
+from endoforce.forces.membrane import coat_force, helfrich_force
+from endoforce.forces.meridian import Meridian
+from endoforce.forces.meridian.mechanics import (
     AXIAL_MIN_COS,
     cap_integral_pN,
     coat_fields,
     solve_membrane,
     surface_laplacian,
 )
+from endoforce.forces.shape import GaussianShape
 from endoforce.params import Params
-from endoforce.shape import GaussianShape
 
 #: The paper's forces grid (docs/model.md §6): 0..100 nm, 0.1 nm.
 R_GRID = np.round(np.arange(1001) * 0.1, 10)

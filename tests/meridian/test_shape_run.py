@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from endoforce.meridian.shape_run import SHAPE_COLUMNS, ShapeOptions, run_shape
+from endoforce.app.shape_run import SHAPE_COLUMNS, ShapeOptions, run_shape
 from endoforce.params import Params
 from endoforce.results import Status
 

@@ -9,8 +9,8 @@ import pytest
 from tests.meridian.test_ingest import omega
 from typer.testing import CliRunner
 
-from endoforce.cli import app
-from endoforce.meridian.synthetic import write_synthetic_tracings
+from endoforce.app.cli import app
+from endoforce.app.files import write_synthetic_tracings
 
 runner = CliRunner()
 

@@ -96,7 +96,7 @@ def test_killed_run_resumes_without_recomputing_finished_points(tmp_path):
 
 def test_continuum_wall_points_in_workers_match_the_in_process_solve(tmp_path):
     """The NGSolve contact model runs in worker processes and gives the in-process numbers."""
-    from endoforce.balance import compute_forces
+    from endoforce.forces.balance import compute_forces
     from endoforce.params import Params
 
     spec = {"study": {"name": "fe", "wall": "continuum"}, "vary": {"E_W": [55.0, 220.0]}}

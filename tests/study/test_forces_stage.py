@@ -1,4 +1,4 @@
-"""A study point, a site and `endoforce forces` run one function, endoforce.stages.forces
+"""A study point, a site and `endoforce forces` run one function, endoforce.app.stages.forces
 (docs/studies.md, docs/anydepth.md): the ~100 nm deep Tomo14 pit gets the any-depth balance
 everywhere, its outputs and curves along s; one bootstrap draws the halves for all of them."""
 
@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from endoforce import stages
-from endoforce.bootstrap import bootstrap_draws, percentile_band
-from endoforce.cli import app
+from endoforce.app import stages
+from endoforce.app.cli import app
+from endoforce.forces.bootstrap import bootstrap_draws, percentile_band
 from endoforce.params import Params
 from endoforce.study import StudyError, load_study, plot_study, run_study
 from endoforce.study.stages import OUTPUTS
@@ -157,7 +157,7 @@ def test_study_wall_takes_none_and_names_the_choices():
 def test_a_site_equals_endoforce_forces_on_its_file(tmp_path):
     """sites.analyse_site runs stages.forces: the same numbers on the deep pit (any-depth
     path) and on a shallow graph (the paper's Gaussian path)."""
-    from endoforce.sites import analyse_site, site_points
+    from endoforce.app.sites import analyse_site, site_points
 
     synthetic = Path(__file__).resolve().parents[2] / "examples" / "synthetic_profiles.csv"
     for path, params, opts in ((TOMO14, Params(P0=0.0, **MAMMALIAN), {"wall": "none"}),
@@ -178,7 +178,7 @@ def test_a_site_equals_endoforce_forces_on_its_file(tmp_path):
 def test_bootstrap_draws_are_deterministic_in_the_seed():
     from types import SimpleNamespace
 
-    from endoforce.forces_stage import bootstrap_bands
+    from endoforce.forces.stage import bootstrap_bands
     from endoforce.study.expand import bootstrap_points
     from endoforce.study.schema import BootstrapSpec, StudyPoint
 
@@ -220,9 +220,9 @@ def test_percentile_band_leaves_out_what_is_not_finite():
 
 
 def test_forces_takes_the_halves_of_a_draw_on_both_paths():
-    from endoforce.balance import compute_forces
-    from endoforce.forces_stage import required_force
-    from endoforce.profile import load_profiles
+    from endoforce.forces.balance import compute_forces
+    from endoforce.forces.profile import load_profiles
+    from endoforce.forces.stage import required_force
 
     synthetic = Path(__file__).resolve().parents[2] / "examples" / "synthetic_profiles.csv"
     draw = [0, 0, 3, 5, 6, 9, 11, 12, 13]
@@ -245,7 +245,7 @@ def test_forces_takes_the_halves_of_a_draw_on_both_paths():
 
 
 def test_forces_switches_reach_the_one_balance_at_every_depth():
-    from endoforce.balance import compute_forces
+    from endoforce.forces.balance import compute_forces
 
     run = stages.forces(Params(), wall="spring", include_coat=False, figures=False)
     assert run.balance.F_A_pN == compute_forces(Params(), wall="spring",

@@ -40,7 +40,7 @@ def test_fixed_profile_is_continued_at_its_edge():
 def test_baseline_regrown_with_its_fitted_growth_gives_back_the_fit():
     # at the baseline, the fixed-q column is the baseline fit itself: the same E_A (to 1e-3)
     from endoforce import inverse
-    from endoforce.balance import compute_forces
+    from endoforce.forces.balance import compute_forces
     from endoforce.params import Params
     from endoforce.study.regrow import run_regrow
 

@@ -107,7 +107,7 @@ def test_default_point_function_runs_the_spring_bed_forces(tmp_path):
             "vary": {"P0": [0.5, 1.0]}}
     res = run_study(spec, tmp_path / "out", scheduler="synchronous", progress=False)
     assert res.n_ok == 2
-    from endoforce.balance import compute_forces
+    from endoforce.forces.balance import compute_forces
     from endoforce.params import Params
 
     direct = compute_forces(Params(P0=1.0), wall="spring")
@@ -279,11 +279,11 @@ def test_growth_stage_grows_the_tanh_profile_to_the_required_peak_pull(tmp_path,
 
 
 def test_forces_options_reach_the_forces_stage(tmp_path, monkeypatch):
-    """A point runs endoforce.forces_stage.required_force (the function of `endoforce
+    """A point runs endoforce.forces.stage.required_force (the function of `endoforce
     forces`) with its [forces] options; the mesh options go to the continuum wall only."""
-    import endoforce.balance as balance
-    import endoforce.forces_stage as forces_stage
-    from endoforce.wall.spring import solve_spring_wall
+    import endoforce.forces.balance as balance
+    import endoforce.forces.stage as forces_stage
+    from endoforce.forces.wall.spring import solve_spring_wall
 
     seen = []
     real = forces_stage.required_force

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from endoforce.balance import compute_forces
+from endoforce.forces.balance import compute_forces
+from endoforce.forces.profile import load_profiles
 from endoforce.params import Params
-from endoforce.profile import load_profiles
 from endoforce.study import OUTPUTS, STAGES, StudyError, load_study, run_study
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "actincme"
@@ -41,7 +41,7 @@ def test_sweep_with_the_gaussian_fit_gives_the_papers_graph_forces(tmp_path):
 def test_bootstrap_over_a_real_imod_tracing_resamples_the_loaders_halves(tmp_path):
     """A bootstrap draws from the halves of the loader the forces stage uses: the graph
     loader's with the Gaussian fit, the meridian loader's on the any-depth path."""
-    from endoforce.meridian.ingest import load_meridians
+    from endoforce.forces.meridian.ingest import load_meridians
 
     auto = dict(tomo14_study(mode="bootstrap"), bootstrap={"samples": 3, "seed": 1})
     n_meridian = len(load_meridians([TOMO14], voxel_nm=1.0).halves)
@@ -85,8 +85,7 @@ def test_voxel_size_needs_a_profiles_file():
 def test_outputs_table_is_derived_from_the_stage_declarations():
     declared = {name: (unit, s.name) for s in STAGES for name, unit in s.outputs}
     assert declared == OUTPUTS
-    from endoforce import stages
-
+    from endoforce.app import stages
     graph = stages.forces(Params(), wall="spring", figures=False).summary()
     deep = stages.forces(Params(), profiles=[TOMO14], voxel_nm=1.0, wall="spring",
                          figures=False).summary()

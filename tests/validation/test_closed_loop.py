@@ -1,6 +1,6 @@
 """Closed loop through the whole any-depth pipeline (docs/model.md §12): forward shapes of a known
 actin force (the ground truth, solve_bvp) -> written as tracings -> read back, fitted and
-balanced by :func:`endoforce.forces_stage.required_force` -> the imposed force recovered.
+balanced by :func:`endoforce.forces.stage.required_force` -> the imposed force recovered.
 
 The shapes: a bare and a coated membrane at sigma = 0.02 pN/nm, P0 = 0, R_far = 400 nm, pulled
 axially over 2e3 nm^2 at the tip (the coat as in tests/meridian/test_forward.py: kappa_CGP =
@@ -17,13 +17,13 @@ averaged over the outer window. At r ~ 400 nm the resultant carries psi'' times 
 import numpy as np
 import pytest
 
-from endoforce.coat import Coat
-from endoforce.forces_stage import required_force
-from endoforce.meridian.continuation import continuation
-from endoforce.meridian.forward import ForwardProblem
-from endoforce.meridian.loads import ActinLoad
-from endoforce.meridian.synthetic import write_synthetic_tracings
+from endoforce.app.files import write_synthetic_tracings
+from endoforce.forces.coat import Coat
+from endoforce.forces.stage import required_force
 from endoforce.params import Params
+from endoforce.shapes.continuation import continuation
+from endoforce.shapes.forward import ForwardProblem
+from endoforce.shapes.loads import ActinLoad
 
 KAPPA_B = Params().kappa_B
 PARAMS = {

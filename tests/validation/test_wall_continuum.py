@@ -4,10 +4,10 @@ numbers, mesh and order convergence, locking check."""
 import numpy as np
 import pytest
 
-from endoforce.balance import compute_forces
+from endoforce.forces.balance import compute_forces
+from endoforce.forces.shape import GaussianShape
+from endoforce.forces.wall.continuum import solve_continuum_wall
 from endoforce.params import BETA_DEFAULT, Params
-from endoforce.shape import GaussianShape
-from endoforce.wall.continuum import solve_continuum_wall
 
 
 @pytest.fixture(scope="module")

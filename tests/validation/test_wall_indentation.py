@@ -9,8 +9,8 @@ layer stiffens the punch by ~1% at L = 200 a, ~2% at 80 a (more as nu -> 1/2).
 import numpy as np
 import pytest
 
-from endoforce.wall import fe
-from endoforce.wall.contact import facet_pressure, solve_contact
+from endoforce.forces.wall import fe
+from endoforce.forces.wall.contact import facet_pressure, solve_contact
 
 
 def _layer(L, h, order, mu, lam, *, refine_to, vertices_at=(), mixed=True):

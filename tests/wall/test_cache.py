@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from endoforce import cache
+from endoforce.forces.shape import GaussianShape
+from endoforce.forces.wall import continuum
 from endoforce.params import Params
-from endoforce.shape import GaussianShape
-from endoforce.wall import continuum
 
 #: A coarse contact face keeps these tests quick; the cache does not care about the mesh.
 OPTIONS = {"h_contact_nm": 2.0}
@@ -149,7 +149,7 @@ def test_a_folder_that_cannot_be_written_is_passed_over(tmp_path, monkeypatch):
 
 def test_a_fresh_process_with_the_model_on_disk_does_not_load_ngsolve(folder):
     """The point of the cache: the forces stage of a later process needs no NGSolve."""
-    script = ("import sys; from endoforce.stages import forces; "
+    script = ("import sys; from endoforce.app.stages import forces; "
               "r = forces(spring_comparison=False); "
               "print(r.balance.wall.info['model_source'], 'ngsolve' in sys.modules)")
     env = {**os.environ, cache.ENV: str(folder)}

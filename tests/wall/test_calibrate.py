@@ -2,7 +2,8 @@
 
 import pytest
 
-from endoforce.calibrate import calibrate_beta, main, write_beta_default
+from endoforce.app.calibrate import main, write_beta_default
+from endoforce.forces.calibrate import calibrate_beta
 from endoforce.params import BETA_CALIBRATED, BETA_DEFAULT
 
 

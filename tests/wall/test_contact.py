@@ -3,13 +3,13 @@
 import numpy as np
 import pytest
 
-from endoforce.wall.contact import facet_pressure, pressure_on_grid, solve_contact
-from endoforce.wall.fe import facet_weights, gauss_lobatto_interior
+from endoforce.forces.wall.contact import facet_pressure, pressure_on_grid, solve_contact
+from endoforce.forces.wall.fe import facet_weights, gauss_lobatto_interior
 
 
 def _face(r_vertices, order):
     """A FaceNodes on the given vertices without a mesh (same construction as fe.face_nodes)."""
-    from endoforce.wall.fe import FaceNodes
+    from endoforce.forces.wall.fe import FaceNodes
 
     rv = np.asarray(r_vertices, float)
     n_f = rv.size - 1

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
+from endoforce.forces.wall import fe
+from endoforce.forces.wall.continuum import model_for, solve_continuum_wall
 from endoforce.params import Params
-from endoforce.wall import fe
-from endoforce.wall.continuum import model_for, solve_continuum_wall
 
 
 def test_gauss_lobatto_points():

@@ -159,7 +159,7 @@ class GrowthModel:
 
     def load_state(self, result: GrowthResult) -> None:
         """Put this model at ``result``'s solved state (a result of a model with the same
-        params, options and mesh), e.g. to evaluate its fields (``endoforce.actin.vtk``)."""
+        params, options and mesh), e.g. to evaluate its fields (``endoforce.app.actin_vtk``)."""
         self._check_own(result)
         self.body.load(result.state.u, result.state.q)
 

@@ -1,7 +1,7 @@
 """The plain-data outcome of a growth solve (docs/model.md §7; docs/growth.md "Results").
 
 No finite elements here: a :class:`GrowthResult` holds numpy arrays and numbers only, pickles,
-travels to Dask workers and is drawn (``endoforce.actin.figures``) without the model that made
+travels to Dask workers and is drawn (``endoforce.app.actin_figures``) without the model that made
 it. The inversion (``endoforce.inverse``) uses the same class for every forward evaluation.
 """
 

@@ -35,7 +35,7 @@ _EXPORTS = {
     "normalise": "endoforce.inverse.lgt",
     "tanh_profile": "endoforce.actin.profiles",
     "width_20_80": "endoforce.inverse.metrics",
-    "write_inversion_outputs": "endoforce.inverse.io",
+    "write_inversion_outputs": "endoforce.app.inverse_io",
 }
 
 __all__ = [

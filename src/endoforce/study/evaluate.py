@@ -13,9 +13,9 @@ from typing import Any
 
 import numpy as np
 
-from endoforce import forces_stage
-from endoforce.balance import forces_grid
-from endoforce.forces_stage import ForcesResult
+from endoforce.forces import stage as forces_stage
+from endoforce.forces.balance import forces_grid
+from endoforce.forces.stage import ForcesResult
 from endoforce.study.schema import ARC_CURVES, CURVE_STEP_NM, StudyPoint
 from endoforce.study.stages import (
     GRAPH_STAGES,
@@ -75,7 +75,8 @@ def evaluate_point(point: StudyPoint) -> dict[str, Any]:
 
 
 def run_forces(point: StudyPoint) -> ForcesResult:
-    """The forces stage of a point: ``endoforce.forces_stage.required_force``, the function of ``endoforce
+    """The forces stage of a point: ``endoforce.forces.stage.required_force``, the function of
+    ``endoforce
     forces`` (docs/model.md §2-6, §12), on the point's traced profiles and halves (a bootstrap
     draw), with its [forces] options; no files, no figures."""
     options: dict[str, Any] = dict(point.forces_options)

@@ -11,7 +11,7 @@ import itertools
 from pathlib import Path
 from typing import Any
 
-from endoforce.bootstrap import bootstrap_draws
+from endoforce.forces.bootstrap import bootstrap_draws
 from endoforce.params import ParameterError, Params
 from endoforce.study.schema import SETTING_NAMES, BootstrapSpec, StudyError, StudyPoint
 
@@ -54,7 +54,7 @@ def bootstrap_points(template: StudyPoint, bootstrap: BootstrapSpec,
     ``n_halves`` is the number of selected halves (:func:`count_halves`; 0 without traced
     profiles); each sample draws that many of them with replacement when
     ``bootstrap.resample_halves``, and its sampled parameters uniformly in their ranges, by
-    :func:`endoforce.bootstrap.bootstrap_draws` (the draws of ``endoforce forces --bands``).
+    :func:`endoforce.forces.bootstrap.bootstrap_draws` (the draws of ``endoforce forces --bands``).
     A point stores its drawn halves sorted (the mean does not depend on their order).
     """
     all_halves = tuple(range(n_halves)) if n_halves else None
@@ -73,12 +73,13 @@ def bootstrap_points(template: StudyPoint, bootstrap: BootstrapSpec,
 
 def count_halves(profiles: str, selection: str | None, voxel_nm: float | None,
                  profile_fit: str = "auto") -> int:
-    """Number of halves the forces stage (``endoforce.forces_stage.required_force``) loads from ``profiles``:
+    """Number of halves the forces stage (``endoforce.forces.stage.required_force``) loads from
+    ``profiles``:
     the graph loader's (docs/model.md §2) or the meridian loader's (§12.1), as ``profile_fit``
     and the tracing decide; a point's ``halves`` index that set."""
     # the stage's own choice of loader, so that the two cannot disagree
-    from endoforce.forces_stage import graph_profiles
-    from endoforce.meridian.ingest import load_meridians
+    from endoforce.forces.meridian.ingest import load_meridians
+    from endoforce.forces.stage import graph_profiles
 
     graph = graph_profiles([profiles], voxel_nm, selection, profile_fit)
     if graph is not None:

@@ -39,7 +39,7 @@ def baseline_fit(linear: bool, method: str = "gauss-newton",
     cached per process, so a study's points share it."""
     from endoforce import inverse
     from endoforce.actin.options import GrowthOptions
-    from endoforce.balance import compute_forces
+    from endoforce.forces.balance import compute_forces
 
     params = Params()
     forces = compute_forces(params)

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from endoforce.bootstrap import percentile_band
+from endoforce.forces.bootstrap import percentile_band
 from endoforce.params import describe
 from endoforce.study.parse import load_study
 from endoforce.study.schema import StudyPoint

@@ -16,7 +16,8 @@ from typing import Any
 from endoforce.choices import COAT_ALONG, COATS, FORCE_DIRECTIONS, MEMBRANE_FORMS, PROFILE_FITS
 from endoforce.study.schema import StudyError
 
-#: Options of the [forces] table passed to the forces stage (``endoforce.forces_stage.required_force``, the
+#: Options of the [forces] table passed to the forces stage
+#: (``endoforce.forces.stage.required_force``, the
 #: function of ``endoforce forces``), with their allowed values; the any-depth ones
 #: (docs/model.md §12) are the command's choices.
 FORCES_OPTIONS: dict[str, tuple[Any, ...]] = {

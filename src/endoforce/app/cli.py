@@ -1,0 +1,445 @@
+"""Command-line interface (docs/model.md §10): parse the options, call the API, print.
+
+Every command is one call into :mod:`endoforce.app.stages` or :mod:`endoforce.app.pipeline`; the
+files a command writes and its summary.json are defined there, not here.
+"""
+
+from __future__ import annotations
+
+import traceback
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Annotated, Any, TypeVar
+
+import typer
+from rich.console import Console
+from rich.markup import escape
+
+from endoforce.app.cli_options import (  # noqa: F401 (the option types of the commands below)
+    BandsOpt,
+    CoatAlongChoice,
+    CoatAlongOpt,
+    CoatChoice,
+    CoatOpt,
+    DirectionChoice,
+    DirectionOpt,
+    FiguresOpt,
+    FMSource,
+    FMSourceOpt,
+    ForcesWallChoice,
+    ForcesWallOpt,
+    HFaceOpt,
+    InvertMethod,
+    MembraneFormChoice,
+    MembraneFormOpt,
+    OutOpt,
+    ParamsFileOpt,
+    ProfileFitChoice,
+    ProfileFitOpt,
+    ProfilesOpt,
+    SchedulerOpt,
+    SeedOpt,
+    SetOpt,
+    VtkOpt,
+    WallChoice,
+    WorkersOpt,
+    growth_options_of,
+)
+
+# Only light modules at import time (--help must not load scipy, NGSolve or matplotlib; the
+# command bodies import what they need: tests/test_cli.py checks it).
+from endoforce.choices import PSI_FIT_MAX_NM
+from endoforce.params import Params
+
+# rich_markup_mode=None: help text is printed literally. With markup on, rich swallows bracketed
+# text such as "h_W [nm]" or "a [params] table" as if it were a style tag.
+app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
+                  pretty_exceptions_enable=False,
+                  help="endoforce: the actin force and growth profile of yeast endocytosis "
+                       "(Tweten, Bayly & Carlsson, Phys. Rev. E 95, 052414, 2017). "
+                       "Units: nm, MPa (= pN/nm^2), pN, pN*nm.")
+console = Console(stderr=True)
+T = TypeVar("T")
+
+
+def _print_version(value: bool) -> None:
+    if value:
+        from endoforce import __version__
+
+        typer.echo(f"endoforce {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(version: Annotated[bool, typer.Option(
+        "--version", callback=_print_version, is_eager=True,
+        help="Print the version and exit.")] = False) -> None:
+    """endoforce: required actin force and actin growth profile in yeast endocytosis."""
+
+
+def _fail(message: str, code: int = 2) -> None:
+    # one line, however long (soft_wrap: rich does not break it at the terminal width)
+    console.print(f"[bold red]error:[/] {escape(message)}", soft_wrap=True)
+    raise typer.Exit(code)
+
+
+def _log(message: str) -> None:
+    console.log(message, markup=False)
+
+
+def _guarded(fn: Callable[..., T], *args: Any, **kwargs: Any) -> T:
+    """Run an API call; input errors become a clear message and exit 2, solver failures exit 3."""
+    try:
+        return fn(*args, **kwargs)
+    except (ValueError, FileNotFoundError) as exc:  # incl. ParameterError, ProfileError
+        _fail(str(exc))
+    except typer.Exit:
+        raise
+    except Exception as exc:  # solver failures (incl. NGSolve's NgException) and bugs
+        console.print(escape(traceback.format_exc()), style="dim")
+        _fail(f"solver failed: {type(exc).__name__}: {exc}", code=3)
+    raise AssertionError("unreachable")  # pragma: no cover - _fail always raises
+
+
+@contextmanager
+def _beside(enabled: bool, processes: int = 1) -> Iterator[None]:
+    """Fork the figures' worker before the command imports scipy (docs/architecture.md,
+    "Drawing without scipy"; numpy, which both processes need, first). A figure that could not
+    be drawn fails the command (exit 3), after every other file is written."""
+    import numpy  # noqa: F401
+
+    from endoforce.app.background import DrawingError, background
+
+    try:
+        with background(enabled, processes=processes):
+            yield
+    except DrawingError as exc:
+        _fail(str(exc), code=3)
+
+
+def load_params(set_: list[str] | None, params_file: Path | None) -> Params:
+    """Params from ``--params-file`` (if given), then the ``--set`` overrides."""
+    base = Params() if params_file is None else Params.from_toml(params_file)
+    return base.with_overrides(set_ or [])
+
+
+@app.command()
+def forces(
+    out: OutOpt = Path("endoforce-out"),
+    wall: ForcesWallOpt = ForcesWallChoice.continuum,
+    profiles: ProfilesOpt = None,
+    selection: Annotated[str | None, typer.Option(
+        help="Named selection of halves: all, outlier_rejection, symmetric_selection.")] = None,
+    voxel_nm: Annotated[float | None, typer.Option(
+        help="Voxel size in nm for IMOD coordinates.")] = None,
+    coat: CoatOpt = CoatChoice.flat,
+    force_direction: DirectionOpt = DirectionChoice.normal,
+    coat_along: CoatAlongOpt = CoatAlongChoice.arc,
+    profile_fit: ProfileFitOpt = ProfileFitChoice.auto,
+    bands: BandsOpt = 0,
+    seed: SeedOpt = 0,
+    membrane_form: MembraneFormOpt = MembraneFormChoice.full,
+    fm_from: FMSourceOpt = FMSource.gaussian,
+    poly_fit_max_nm: Annotated[float, typer.Option(
+        help="Fit range of the psi(s) polynomial, nm.")] = PSI_FIT_MAX_NM,
+    vtk: VtkOpt = False,
+    figures: FiguresOpt = True,
+    set_: SetOpt = None,
+    params_file: ParamsFileOpt = None,
+) -> None:
+    """Required actin force, R_W, F_A and F_axial from the membrane profile (docs/model.md
+    §2-6, §12).
+
+    Writes summary.json, forces.csv (r_nm, f_A_mpa, f_W_mpa, f_M_mpa, f_CGP_mpa, P0_mpa, and
+    s_nm, z_nm, f_A_n_mpa, f_A_z_mpa, ...; rows along the arc length s for membranes that
+    fold back) and the figures (not with --no-figures) into --out.
+    """
+    params = _guarded(load_params, set_, params_file)
+    with _beside(figures, processes=2):
+        from endoforce.app.stages import forces as forces_stage
+
+        _guarded(forces_stage, params, profiles=profiles, selection=selection,
+                 voxel_nm=voxel_nm, wall=wall.value, membrane_form=membrane_form.value,
+                 coat=coat.value, force_direction=force_direction.value,
+                 coat_along=coat_along.value, profile_fit=profile_fit.value, bands=bands,
+                 seed=seed, fm_from=fm_from.value, poly_fit_max_nm=poly_fit_max_nm,
+                 out_dir=out, vtk=vtk, figures=figures, progress=_log)
+    console.print(f"[green]wrote[/] {escape(str(out))}/summary.json, forces.csv"
+                  + (", *.png" if figures else ""))
+
+
+@app.command()
+def sites(
+    files: Annotated[list[Path], typer.Argument(
+        help="Tracing files: one site each, or one per object of an IMOD model with several.")],
+    out: OutOpt = Path("endoforce-sites"),
+    voxel_nm: Annotated[float | None, typer.Option(
+        help="Voxel size in nm for IMOD coordinates.")] = None,
+    wall: ForcesWallOpt = ForcesWallChoice.continuum,
+    coat: CoatOpt = CoatChoice.flat,
+    force_direction: DirectionOpt = DirectionChoice.normal,
+    coat_along: CoatAlongOpt = CoatAlongChoice.arc,
+    profile_fit: ProfileFitOpt = ProfileFitChoice.auto,
+    bands: BandsOpt = 0,
+    seed: SeedOpt = 0,
+    workers: WorkersOpt = None,
+    scheduler: SchedulerOpt = None,
+    figures: FiguresOpt = True,
+    set_: SetOpt = None,
+    params_file: ParamsFileOpt = None,
+) -> None:
+    """The required force of many traced sites (docs/model.md §12), each as `endoforce forces`,
+    one record a site, resumable: sites.csv (site, depth, neck radius, F_A, F_axial, R_W, bands)
+    and sites.png (force against depth) in --out. Re-running skips the finished sites."""
+    from endoforce.app.sites import run_sites
+
+    params = _guarded(load_params, set_, params_file)
+    result = _guarded(run_sites, files, out, params, voxel_nm=voxel_nm, scheduler=scheduler,
+                      n_workers=workers, figures=figures, wall=wall.value, coat=coat.value,
+                      direction=force_direction.value, coat_along=coat_along.value,
+                      profile_fit=profile_fit.value, bands=bands, seed=seed)
+    console.print(escape(result.describe()), soft_wrap=True)
+    if result.n_ok == 0:
+        raise typer.Exit(3)
+
+
+@app.command()
+def shape(
+    out: OutOpt = Path("endoforce-shape"),
+    depth: Annotated[list[float] | None, typer.Option(
+        "--depth", help="Target depth of the pole below the far field, nm (repeatable, "
+                        "increasing): the force-depth curve is followed from a flat membrane "
+                        "through each. Default 100 nm.")] = None,
+    force_pn: Annotated[float | None, typer.Option(
+        "--force-pn", help="Instead of depths: the total actin force, pN (< 0 pulls into the "
+                           "cell), reached by force control.")] = None,
+    force_area_nm2: Annotated[float, typer.Option(
+        help="Membrane area the actin force is spread over (Gaussian in area), nm^2.")
+    ] = 4 * 3.141592653589793,
+    force_direction: Annotated[str, typer.Option(
+        help="Direction of the actin force: axial or normal (docs/model.md §12.4).")] = "axial",
+    coat: Annotated[str, typer.Option(
+        help="off, or the coat of the parameters (cgp_variant, kappa_CGP, H0, gamma, s0) along "
+             "arc length (arc) or membrane area (area); always the full coat.")] = "off",
+    pressure_mpa: Annotated[float, typer.Option(
+        help="Pressure on the membrane along its normal, MPa (default 0: there is no wall in "
+             "the forward model, and yeast turgor alone has no equilibrium shape).")] = 0.0,
+    r_far_nm: Annotated[float, typer.Option(
+        help="Radius of the far-field boundary, nm.")] = 400.0,
+    figures: FiguresOpt = True,
+    set_: SetOpt = None,
+    params_file: ParamsFileOpt = None,
+) -> None:
+    """Forward shape solver (docs/model.md §12): the membrane shape held by a given actin
+    force, pressure, far-field tension (sigma) and coat, by scipy's solve_bvp with
+    continuation in depth. Writes shape.csv, shapes.csv, force_depth.csv, summary.json and
+    shape.png into --out."""
+    from endoforce.app.shape_run import ShapeOptions, run_shape
+
+    params = _guarded(load_params, set_, params_file)
+    options = _guarded(ShapeOptions, depths_nm=tuple(depth) if depth else None, F_pN=force_pn,
+                       force_area_nm2=force_area_nm2, direction=force_direction, coat=coat,
+                       pressure_mpa=pressure_mpa, R_far_nm=r_far_nm)
+    result = _guarded(run_shape, params, options)
+    out.mkdir(parents=True, exist_ok=True)
+    result.write(out, figures=figures)
+    s = result.summary()
+    console.print(escape(f"shape: {s['status']}: depth {s['depth_nm']} nm, F {s['F_pN']} pN "
+                         f"-> {out}"), soft_wrap=True)
+    if result.shape is None:
+        _fail(f"no shape converged: {result.message}", code=3)
+
+
+@app.command()
+def growth(
+    profile: Annotated[str, typer.Option(
+        help="Growth profile g(R): 'tanh' (the paper's start, r0 = 52.5 nm, eta = 0.16/nm) or "
+             "a CSV with columns r_nm, g.")] = "tanh",
+    out: OutOpt = Path("endoforce-out"),
+    t: Annotated[float | None, typer.Option("--t", help="Stop at this load factor t.")] = None,
+    peak_pull_mpa: Annotated[float | None, typer.Option(
+        help="Stop when the peak pulling traction reaches this, MPa. Default: the required "
+             "peak pull max(-f_A) with --target (as the inversion), P0 with "
+             "--no-target.")] = None,
+    peak_strain: Annotated[float | None, typer.Option(
+        help="Stop at this peak elastic strain (the paper's linear runs: 0.1).")] = None,
+    linear: Annotated[bool, typer.Option(
+        "--linear/--nonlinear", help="Linear-elastic small-strain mode, or Fung.")] = False,
+    h_face_nm: HFaceOpt = None,
+    order: Annotated[int | None, typer.Option(help="Element order.")] = None,
+    target: Annotated[bool, typer.Option(
+        "--target/--no-target", help="Also compute the required force (continuum wall) for "
+                                     "the f_target_mpa column and E_A.")] = True,
+    vtk: VtkOpt = False,
+    figures: FiguresOpt = True,
+    set_: SetOpt = None,
+    params_file: ParamsFileOpt = None,
+) -> None:
+    """One forward simulation of the growing actin network (docs/model.md §7).
+
+    Stop rule unless --t, --peak-pull-mpa or --peak-strain is given: the nonlinear model stops
+    when the peak pull reaches the required peak max(-f_A) (with --target, the inversion's
+    rule), or P0 (with --no-target); the linear model at peak strain 0.1.
+
+    Writes growth_profile.csv, the Fig. 5-like figure of G_zz and sigma_zz on the deformed
+    network (growth_fig5.png, not with --no-figures), and summary.json into --out.
+    """
+    from endoforce.actin.options import Stop
+    from endoforce.app.stages import growth as growth_stage
+
+    params = _guarded(load_params, set_, params_file)
+    given = {k: v for k, v in (("t", t), ("peak_pull_mpa", peak_pull_mpa),
+                               ("peak_strain", peak_strain)) if v is not None}
+    stop = _guarded(Stop, **given) if given else None
+    options = _guarded(growth_options_of, h_face_nm, order, linear)
+    _guarded(growth_stage, params, profile=profile, stop=stop, options=options, target=target,
+             out_dir=out, vtk=vtk, figures=figures, progress=_log)
+    console.print(f"[green]wrote[/] {escape(str(out))}/growth_profile.csv, "
+                  + ("growth_fig5.png, " if figures else "") + "summary.json")
+
+
+@app.command("invert")
+def invert_cmd(
+    out: OutOpt = Path("endoforce-out"),
+    method: Annotated[InvertMethod, typer.Option(
+        help="gauss-newton (Levenberg-Marquardt with FE sensitivities) or paper (the paper's "
+             "LGT corrections).")] = InvertMethod.gauss_newton,
+    linear: Annotated[bool, typer.Option(
+        "--linear/--nonlinear", help="Linear-strain model fitted to normalised forces "
+                                     "(paper's Fig. 7), or nonlinear at full magnitude.")] = False,
+    wall: Annotated[WallChoice, typer.Option(help="Wall model of the forces stage.")] =
+        WallChoice.continuum,
+    h_face_nm: HFaceOpt = None,
+    figures: FiguresOpt = True,
+    set_: SetOpt = None,
+    params_file: ParamsFileOpt = None,
+) -> None:
+    """Growth profile g(r) whose simulated force matches the required f_A (docs/model.md §8).
+
+    Runs the forces stage first, then writes forces.csv, growth_profile.csv, the figures
+    (growth_profile.png, growth_force_fit.png, growth_fig5.png; not with --no-figures) and
+    summary.json into --out.
+    """
+    from endoforce.app.stages import inversion
+    from endoforce.inverse import InversionOptions
+
+    params = _guarded(load_params, set_, params_file)
+    options = InversionOptions(growth=_guarded(growth_options_of, h_face_nm))
+    res = _guarded(inversion, params, method=method.value, linear=linear, options=options,
+                   wall=wall.value, out_dir=out, figures=figures, progress=_log).inversion
+    console.print(f"[green]E_A = {res.E_A:.4f}[/], hole radius {res.hole_radius_nm:.1f} nm "
+                  f"(spatial {res.hole_radius_spatial_nm:.1f} nm); wrote {escape(str(out))}")
+
+
+@app.command()
+def run(
+    out: OutOpt = Path("endoforce-out"),
+    method: Annotated[InvertMethod, typer.Option(help="Inversion method.")] =
+        InvertMethod.gauss_newton,
+    wall: Annotated[WallChoice, typer.Option(help="Wall model.")] = WallChoice.continuum,
+    h_face_nm: HFaceOpt = None,
+    linear_fit: Annotated[bool, typer.Option(
+        "--linear-fit/--no-linear-fit", help="Also run the paper's linear-strain normalised "
+                                             "fit (its Fig. 7; under a second).")] = True,
+    bands: Annotated[Path | None, typer.Option(
+        help="Folder of a finished bootstrap study (endoforce study studies/uncertainty.toml): "
+             "its 5-95% bands go into the report.")] = None,
+    vtk: VtkOpt = False,
+    figures: Annotated[bool, typer.Option(
+        "--figures/--no-figures", help="Draw the PNG figures. --no-figures writes the CSVs, "
+                                       "summary.json and a report.html of the tables only (no "
+                                       "images), and skips the figures' extra solves.")] = True,
+    set_: SetOpt = None,
+    params_file: ParamsFileOpt = None,
+) -> None:
+    """The whole pipeline on the baseline: forces (continuum wall), full-magnitude growth
+    profile, estimates and report.html (docs/model.md §10). The README's main job; the same as
+    endoforce.run() in Python. With --no-figures the report has the tables but no figures."""
+    from endoforce.app.pipeline import run as run_pipeline
+
+    params = _guarded(load_params, set_, params_file)
+    growth_options = _guarded(growth_options_of, h_face_nm) if h_face_nm is not None else None
+    res = _guarded(run_pipeline, params, out_dir=out, method=method.value, wall=wall.value,
+                   growth_options=growth_options, linear_fit=linear_fit, bands=bands,
+                   vtk=vtk, figures=figures, progress=_log)
+    b, fit = res.forces.balance, res.inversion
+    console.print(f"[green]F_A = {b.F_A_pN:.0f} pN, R_W = {b.R_W_nm:.1f} nm, "
+                  f"E_A = {fit.E_A:.3f}, hole radius {fit.hole_radius_nm:.1f} nm "
+                  f"(on the membrane {fit.hole_radius_spatial_nm:.1f} nm)[/]; "
+                  f"report: {escape(str(out / 'report.html'))}")
+
+
+@app.command()
+def study(
+    study_file: Annotated[Path, typer.Argument(help="Study TOML file (see docs/studies.md).")],
+    out: OutOpt = Path("endoforce-study"),
+    scheduler: SchedulerOpt = None,
+    workers: WorkersOpt = None,
+    plot: Annotated[bool, typer.Option(help="Draw each output against each varied "
+                                            "parameter.")] = False,
+) -> None:
+    """Run a parameter study (sweep, or bootstrap bands); resumable: finished points in
+    OUT/points are never recomputed."""
+    from endoforce.study import plot_study, run_study
+
+    try:
+        result = _guarded(run_study, study_file, out, scheduler=scheduler, n_workers=workers)
+    except KeyboardInterrupt as exc:
+        console.print(f"[yellow]interrupted[/]: {escape(str(exc) or 'finished points are kept')}"
+                      "; re-run the same command to complete the study")
+        raise typer.Exit(130) from None
+    console.print(f"[green]study done[/]: {escape(result.describe())}")
+    if result.n_failed:
+        console.print(f"[yellow]{result.n_failed} point(s) failed[/]: see {escape(str(out))}/"
+                      "results.csv (status, error) and their records under points/")
+    if plot:
+        paths = _guarded(plot_study, out)
+        console.print(f"wrote {len(paths)} plot(s) under {escape(str(out))}")
+    if result.n_failed:
+        raise typer.Exit(1)
+
+
+@app.command("wall-sensitivity")
+def wall_sensitivity(
+    out: OutOpt = Path("endoforce-out"),
+    pressure: Annotated[list[float] | None, typer.Option(
+        "--pressure", help="A pressure P_n of eq. A5, MPa (repeatable; default 0.25, 0.5, "
+                           "0.75). The central one is P0 (--set P0=...).")] = None,
+    wall: Annotated[WallChoice, typer.Option(help="Cell-wall model.")] = WallChoice.continuum,
+    figures: FiguresOpt = True,
+    set_: SetOpt = None,
+    params_file: ParamsFileOpt = None,
+) -> None:
+    """Sensitivity of the wall reaction to turgor, alpha_T(r) and R'_W (eq. A5, Fig. A6;
+    docs/model.md §5).
+
+    Writes alpha_T.csv (r_nm, fW_plus_P0_mpa, alpha_T_mpa), fW_plus_Pn.csv, summary.json
+    (R_W_prime_nm, R_W_prime_range_nm, ...) and wall_sensitivity_a.png, wall_sensitivity_b.png
+    (Fig. A6 a and b; not with --no-figures) into --out.
+    """
+    from endoforce.app.files import write_wall_sensitivity
+    from endoforce.forces.wall_sensitivity import PRESSURES_MPA
+    from endoforce.forces.wall_sensitivity import wall_sensitivity as sensitivity
+
+    params = _guarded(load_params, set_, params_file)
+    res = _guarded(sensitivity, params, pressures=pressure or PRESSURES_MPA, wall=wall.value)
+    write_wall_sensitivity(res, out, figures=figures)
+    lo, hi = res.R_W_prime_range_nm
+    console.print(f"[green]R'_W = {res.R_W_prime_nm:.1f} nm[/] (range {lo:.1f}-{hi:.1f} nm); "
+                  f"wrote {escape(str(out))}/alpha_T.csv, summary.json"
+                  + (", *.png" if figures else ""))
+
+
+@app.command()
+def info() -> None:
+    """Versions (endoforce, Python, NGSolve, numpy, scipy, dask, matplotlib, xarray), the
+    NGSolve and BLAS threads in use and the machine's cores: paste it into a bug report."""
+    from endoforce.app.info import environment, format_environment
+
+    for line in format_environment(environment()):
+        typer.echo(line)
+
+
+if __name__ == "__main__":  # pragma: no cover - the console command is endoforce.entry:main
+    app()

@@ -1,0 +1,110 @@
+"""Option types of the command line (docs/model.md §10), kept apart from the commands.
+
+Light imports only (typer, the standard library, :mod:`endoforce.choices` and
+:mod:`endoforce.params`): ``endoforce --help`` must not load scipy, NGSolve or matplotlib.
+"""
+
+from __future__ import annotations
+
+from enum import StrEnum
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from endoforce.choices import (
+    COAT_ALONG,
+    COATS,
+    FORCE_DIRECTIONS,
+    FORCES_WALLS,
+    MEMBRANE_FORMS,
+    PROFILE_FITS,
+    WALL_MODELS,
+)
+from endoforce.params import describe
+
+_PARAM_HELP = ("Override a parameter, NAME=VALUE in canonical units (nm, MPa, pN*nm, pN/nm) or "
+               "with a unit suffix (e.g. P0=1.0, E_W=55, kappa_CGP=285kBT, sigma=1e-4N/m). "
+               "Repeatable. Names: " + ", ".join(f"{n} [{u}]" for n, u, _, _ in describe()))
+
+SetOpt = Annotated[list[str] | None, typer.Option("--set", "-s", help=_PARAM_HELP)]
+ParamsFileOpt = Annotated[Path | None, typer.Option(
+    "--params-file", help="TOML file with a [params] table of overrides (applied before --set).")]
+OutOpt = Annotated[Path, typer.Option("--out", "-o", help="Output directory (created).")]
+HFaceOpt = Annotated[float | None, typer.Option(
+    help="Actin mesh size on the membrane face, nm (default: the model's).")]
+VtkOpt = Annotated[bool, typer.Option(
+    "--vtk", help="Also write the finite-element fields as ParaView .vtu files into --out: "
+                  "wall_membrane.vtu, wall_cell_wall.vtu (continuum wall: displacement, nm; "
+                  "sigma_rr, sigma_zz, sigma_rz, sigma_tt, MPa) and actin.vtu (network: "
+                  "displacement, G_zz, Cauchy stress, J_e); docs/model.md §10.")]
+FiguresOpt = Annotated[bool, typer.Option(
+    "--figures/--no-figures", help="Draw the PNG figures. --no-figures writes the CSVs and "
+                                   "summary.json only (and skips the figures' extra solves, "
+                                   "e.g. the spring-bed comparison of forces.png); it starts "
+                                   "faster, without loading matplotlib.")]
+
+
+def _choices(name: str, *values: str) -> type[StrEnum]:
+    """The option type of a fixed set of string values (typer shows them in --help)."""
+    return StrEnum(name, {v.replace("-", "_"): v for v in values})
+
+
+WallChoice = _choices("WallChoice", *WALL_MODELS)
+ForcesWallChoice = _choices("ForcesWallChoice", *FORCES_WALLS)
+CoatChoice = _choices("CoatChoice", *COATS)
+DirectionChoice = _choices("DirectionChoice", *FORCE_DIRECTIONS)
+CoatAlongChoice = _choices("CoatAlongChoice", *COAT_ALONG)
+ProfileFitChoice = _choices("ProfileFitChoice", *PROFILE_FITS)
+ForcesWallOpt = Annotated[ForcesWallChoice, typer.Option(
+    "--wall", help="Cell-wall model: continuum (FE contact, docs/model.md §5), spring (spring "
+                   "bed) or none (wall-free cells, e.g. mammalian; §12.6).")]
+CoatOpt = Annotated[CoatChoice, typer.Option(
+    "--coat", help="Coat in the shape equation: flat (the paper's f_CGP = H0 Lap(kappa_i)) or "
+                   "full (the coat's own rigidity kappa_i (H - C)^2; docs/model.md §12.3).")]
+DirectionOpt = Annotated[DirectionChoice, typer.Option(
+    "--force-direction", help="Direction of the actin force: normal to the membrane (default) "
+                              "or axial (the paper's; singular where the membrane is "
+                              "vertical; docs/model.md §12.4).")]
+CoatAlongOpt = Annotated[CoatAlongChoice, typer.Option(
+    "--coat-along", help="The coat's tanh step along arc length (the paper's) or along "
+                         "membrane area from the pole (Hassinger's; docs/model.md §12.2).")]
+BandsOpt = Annotated[int, typer.Option(
+    "--bands", min=0, help="Bootstrap draws over the traced halves for the 5-95 % bands "
+                           "F_A_band_pN, F_axial_band_pN in summary.json (0: none).")]
+SeedOpt = Annotated[int, typer.Option(help="Seed of the bootstrap draws.")]
+WorkersOpt = Annotated[int | None, typer.Option(
+    help="Local Dask worker processes (default: the usable cores).")]
+SchedulerOpt = Annotated[str | None, typer.Option(
+    help="Dask scheduler: an address (tcp://host:8786), 'synchronous' (no Dask), or 'slurm' / "
+         "'pbs' (dask-jobqueue, the hpc extra). Default: a local cluster, one worker per "
+         "usable core.")]
+MembraneFormChoice = _choices("MembraneFormChoice", *MEMBRANE_FORMS.offered)
+FMSource = _choices("FMSource", "gaussian", "polynomial")
+ProfilesOpt = Annotated[list[Path] | None, typer.Option(
+    "--profiles", help="Traced profile file(s): .csv (x_nm,z_nm[,profile_id]), .txt "
+                       "model2point (needs --voxel-nm) or .mod; membranes of any depth "
+                       "(contours may fold back). Default: the built-in mean profile "
+                       "(A, beta).")]
+ProfileFitOpt = Annotated[ProfileFitChoice, typer.Option(
+    help="Traced halves -> membrane: gaussian (the paper's fit, graphs only), spline (the "
+         "arc-length smoothing spline, any depth) or auto (spline when a contour folds back "
+         "or the mean profile is steeper than |dw/dr| = 2).")]
+MembraneFormOpt = Annotated[MembraneFormChoice, typer.Option(
+    help="f_M: full shape equation, or the paper's eq. 2 without the Gaussian-curvature "
+         "term.")]
+FMSourceOpt = Annotated[FMSource, typer.Option(
+    help="Shape for f_M and f_CGP: the Gaussian fit (exact derivatives) or the odd psi(s) "
+         "polynomial (docs/model.md §3).")]
+# The names of endoforce.inverse.METHODS, spelled out so that --help does not import the
+# solvers (tests/test_cli.py checks that the two agree).
+InvertMethod = _choices("InvertMethod", "gauss-newton", "paper")
+
+
+def growth_options_of(h_face_nm: float | None, order: int | None = None,
+                      linear: bool = False) -> Any:
+    """The growth model's options of a command (the FE options it gives, the rest default)."""
+    from endoforce.actin.options import GrowthOptions
+
+    given = {k: v for k, v in (("h_face_nm", h_face_nm), ("order", order)) if v is not None}
+    return GrowthOptions(linear=linear, **given)

@@ -1,0 +1,242 @@
+"""`endoforce shape`: the forward shape problem as a stage (docs/model.md §12): given the
+parameters, a depth (or several) or a load, the force region and its direction, and the coat,
+follow the shape by continuation from a flat membrane and write shape.csv, force_depth.csv and
+shape.png.
+
+The forward model has no cell wall (§12.6), so turgor has nothing to push against: the pressure
+is an option of its own (default 0, a wall-free, tension-dominated membrane), not Params.P0.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+from matplotlib.collections import LineCollection
+from matplotlib.figure import Figure
+
+from endoforce.choices import COAT_COORDINATES
+from endoforce.forces.coat import Coat
+from endoforce.jsonio import write_json_atomic
+from endoforce.params import Params
+from endoforce.results import Status, worst_status
+from endoforce.shapes.continuation import ForceDepthCurve, continuation
+from endoforce.shapes.forward import (
+    ForwardProblem,
+    ShapeSolution,
+    axial_resultant,
+    solve_depth,
+)
+from endoforce.shapes.loads import ActinLoad, ForceDirection
+
+CoatOption = Literal["off", "arc", "area"]
+
+#: The depth solved when neither depths nor a load are given, nm.
+DEFAULT_DEPTHS_NM = (100.0,)
+
+
+@dataclass(frozen=True)
+class ShapeOptions:
+    """What `endoforce shape` solves.
+
+    Attributes
+    ----------
+    depths_nm : target depths (nm, increasing); the run follows the curve by pseudo-arclength
+        continuation from a flat start through them, and reports the shape at each.
+    F_pN : instead of depths, a load (pN, < 0 pulls into the cell), reached by force control in
+        ``n_force_steps`` steps (it fails past the peak of the force-depth curve). Neither given:
+        depths_nm = DEFAULT_DEPTHS_NM.
+    force_area_nm2 : membrane area of the force region (the Gaussian of loads.ActinLoad).
+    direction : "axial" (f = f_z e_z) or "normal" (f = f_n n), docs/model.md §12.4.
+    coat : "off", or the coat of Params (cgp_variant, kappa_CGP, H0, gamma, s0, Delta_s) along
+        "arc" length or membrane "area" (§12.2).
+    pressure_mpa : pressure along n (no wall: see the module docstring).
+    R_far_nm : far-field radius.
+    step_nm : spacing of the continuation steps in depth.
+    """
+
+    depths_nm: tuple[float, ...] | None = None
+    F_pN: float | None = None
+    force_area_nm2: float = 4 * np.pi
+    direction: ForceDirection = "axial"
+    coat: CoatOption = "off"
+    pressure_mpa: float = 0.0
+    R_far_nm: float = 400.0
+    step_nm: float = 10.0
+    n_force_steps: int = 10
+
+    def __post_init__(self) -> None:
+        if self.depths_nm is not None and self.F_pN is not None:
+            raise ValueError("ShapeOptions: give depths_nm or F_pN, not both")
+        if self.depths_nm is None and self.F_pN is None:
+            object.__setattr__(self, "depths_nm", DEFAULT_DEPTHS_NM)
+        if self.depths_nm is not None:
+            d = np.asarray(self.depths_nm, float)
+            if d.size == 0 or np.any(d <= 0) or np.any(np.diff(d) <= 0):
+                raise ValueError(f"ShapeOptions: depths_nm={self.depths_nm} must be positive "
+                                 "and increasing")
+            object.__setattr__(self, "depths_nm", tuple(float(x) for x in d))
+        COAT_COORDINATES.check(self.coat, ("off", *COAT_COORDINATES), "ShapeOptions: coat")
+        if not self.step_nm > 0:
+            raise ValueError(f"ShapeOptions: step_nm={self.step_nm} must be > 0")
+
+    def problem(self, params: Params) -> ForwardProblem:
+        coat = None if self.coat == "off" else Coat.from_params(params, along=self.coat)
+        return ForwardProblem(kappa_B=params.kappa_B, lambda_far=params.sigma,
+                              P0=self.pressure_mpa, coat=coat,
+                              load=ActinLoad(area_nm2=self.force_area_nm2,
+                                             direction=self.direction),
+                              R_far_nm=self.R_far_nm)
+
+
+@dataclass(frozen=True)
+class ShapeRun:
+    """The result of `endoforce shape`: the continuation curve and the shapes asked for."""
+
+    params: Params
+    options: ShapeOptions
+    curve: ForceDepthCurve
+    shapes: tuple[ShapeSolution, ...]
+    status: Status
+    message: str
+    elapsed_s: float
+
+    @property
+    def shape(self) -> ShapeSolution | None:
+        """The last shape asked for (None when nothing converged)."""
+        return self.shapes[-1] if self.shapes else None
+
+    def summary(self) -> dict[str, Any]:
+        """Scalars with units and the inputs, for summary.json."""
+        s = self.shape
+        out: dict[str, Any] = {
+            "status": str(self.status), "message": self.message, "elapsed_s": self.elapsed_s,
+            "depth_nm": s.depth_nm if s else None, "F_pN": s.F_pN if s else None,
+            "F_axial_pN": s.F_axial_pN if s else None,
+            "neck_radius_nm": s.neck_radius_nm if s else None,
+            "psi_max_deg": s.psi_max_deg if s else None,
+            "shapes": [x.summary() for x in self.shapes],
+            "curve": self.curve.summary(),
+            "options": dataclasses.asdict(self.options),
+            "params": {k: getattr(self.params, k) for k in
+                       ("kappa_B", "sigma", "cgp_variant", "kappa_CGP", "H0", "gamma", "s0",
+                        "Delta_s")},
+        }
+        out["tether_force_pN"] = self.curve.problem.tether_force_pN
+        return out
+
+    def write(self, out_dir: str | Path, *, figures: bool = True) -> list[Path]:
+        """shape.csv (the last shape; shapes.csv with every one when several were asked for),
+        force_depth.csv, summary.json and shape.png."""
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        paths = []
+        if self.shape is not None:
+            paths.append(write_shape_csv(self.shape, out / "shape.csv"))
+        if len(self.shapes) > 1:
+            paths.append(write_shape_csv(self.shapes, out / "shapes.csv"))
+        paths.append(write_force_depth_csv(self.curve, out / "force_depth.csv"))
+        paths.append(write_json_atomic(out / "summary.json", self.summary()))
+        if figures and self.shape is not None:
+            from endoforce.app.plots import save
+
+            paths.append(save(shape_figure(self), out / "shape.png"))
+        return paths
+
+
+def run_shape(params: Params, options: ShapeOptions) -> ShapeRun:
+    """Solve `endoforce shape`: continuation from a flat membrane (docs/model.md §12)."""
+    t0 = time.perf_counter()
+    pb = options.problem(params)
+    if options.depths_nm is not None:
+        last = options.depths_nm[-1]
+        n = max(2, int(np.ceil(last / options.step_nm)))
+        targets = np.unique(np.r_[np.linspace(last / n, last, n), options.depths_nm])
+        curve = continuation(pb, targets, control="arclength")
+        reached = [d for d in options.depths_nm if curve.depth_nm.size
+                   and d <= curve.depth_nm.max() + 1e-6]
+        # the arclength steps pass near each target; land on it by displacement control
+        found = [solve_depth(pb, d, guess=curve.nearest(d)) for d in reached]
+        shapes = tuple(s for s in found if s.status is Status.CONVERGED)
+    else:
+        targets = np.linspace(0.0, options.F_pN, options.n_force_steps + 1)[1:]
+        curve = continuation(pb, targets, control="force")
+        shapes = curve.solutions[-1:] if curve.status is Status.CONVERGED else ()
+    status = curve.status if shapes else Status.FAILED
+    if shapes and len(shapes) < len(options.depths_nm or (0,)):
+        status = worst_status(status, Status.STOPPED)
+    return ShapeRun(params, options, curve, shapes, status, curve.message,
+                    time.perf_counter() - t0)
+
+
+SHAPE_COLUMNS = ("s_nm", "r_nm", "z_nm", "psi", "H_per_nm", "lambda_pn_per_nm", "f_A_z_mpa",
+                 "f_A_n_mpa", "kappa_pn_nm", "C_per_nm", "F_mem_pN")
+
+
+def _shape_columns(sol: ShapeSolution) -> np.ndarray:
+    m = sol.meridian
+    return np.column_stack([m.s_nm, m.r_nm, m.z_nm, m.psi, m.H_per_nm, sol.lambda_pn_per_nm,
+                            sol.f_z_mpa, sol.f_n_mpa, sol.kappa_pn_nm, sol.C_per_nm,
+                            axial_resultant(sol)])
+
+
+def write_shape_csv(shapes: ShapeSolution | tuple[ShapeSolution, ...], path: str | Path
+                    ) -> Path:
+    """The meridian and its fields (SHAPE_COLUMNS); several shapes get a leading depth_nm."""
+    path = Path(path)
+    if isinstance(shapes, ShapeSolution):
+        cols, header = _shape_columns(shapes), ",".join(SHAPE_COLUMNS)
+    else:
+        cols = np.vstack([np.column_stack([np.full(s.meridian.s_nm.size, s.depth_nm),
+                                           _shape_columns(s)]) for s in shapes])
+        header = "depth_nm," + ",".join(SHAPE_COLUMNS)
+    np.savetxt(path, cols, delimiter=",", fmt="%.10g", comments="", header=header)
+    return path
+
+
+def write_force_depth_csv(curve: ForceDepthCurve, path: str | Path) -> Path:
+    """One row per continuation step: depth_nm, F_pN, F_axial_pN, neck_radius_nm (NaN: none)."""
+    path = Path(path)
+    cols = np.column_stack([curve.depth_nm, curve.F_pN, curve.F_axial_pN, curve.neck_radius_nm])
+    np.savetxt(path, cols, delimiter=",", fmt="%.10g", comments="",
+               header="depth_nm,F_pN,F_axial_pN,neck_radius_nm")
+    return path
+
+
+def shape_figure(run: ShapeRun) -> Figure:
+    """The meridians asked for (mirrored about the axis), the last coloured by the axial actin
+    force density f_A . e_z; and the force-depth curve with those shapes marked."""
+    fig = Figure(figsize=(10.0, 4.4), layout="constrained")
+    ax, ax2 = fig.subplots(1, 2, gridspec_kw={"width_ratios": [3, 2]})
+    last = run.shape
+    for sol in run.shapes[:-1]:
+        m = sol.meridian
+        ax.plot(np.r_[-m.r_nm[::-1], m.r_nm], np.r_[m.z_nm[::-1], m.z_nm], color="0.75", lw=0.8)
+    m = last.meridian
+    f = last.f_z_mpa
+    lim = float(np.abs(f).max()) or 1.0
+    for sign in (1, -1):
+        pts = np.column_stack([sign * m.r_nm, m.z_nm]).reshape(-1, 1, 2)
+        lc = LineCollection(np.concatenate([pts[:-1], pts[1:]], axis=1), cmap="coolwarm",
+                            linewidths=2.5)
+        lc.set_array(0.5 * (f[1:] + f[:-1]))
+        lc.set_clim(-lim, lim)
+        ax.add_collection(lc)
+    fig.colorbar(lc, ax=ax, label=r"$f_A\cdot e_z$ (MPa)")
+    span = max(float(m.r_nm.max()), 1.0)
+    ax.set(xlim=(-span, span), xlabel="r (nm)", ylabel="z (nm)", aspect="equal",
+           title=f"depth {last.depth_nm:.0f} nm, F = {last.F_pN:.1f} pN")
+    c = run.curve
+    ax2.plot(c.depth_nm, -c.F_pN, "k.-", ms=3, lw=1)
+    ax2.plot([s.depth_nm for s in run.shapes], [-s.F_pN for s in run.shapes], "o", color="C3")
+    F0 = c.problem.tether_force_pN
+    if F0 > 0:
+        ax2.axhline(F0, color="0.5", ls="--", lw=0.8, label=r"$2\pi\sqrt{\kappa\lambda}$")
+        ax2.legend(fontsize=8)
+    ax2.axhline(0, color="0.7", lw=0.6)
+    ax2.set(xlabel="depth (nm)", ylabel="pull −F (pN)", title="Force–depth")
+    return fig

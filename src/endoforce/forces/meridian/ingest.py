@@ -1,0 +1,325 @@
+"""EM tracings of any depth -> halves by arc length -> one mean meridian (docs/model.md §12.1):
+loading, screening, the fit, and its result classes.
+
+The graph path of docs/model.md §2 averages halves w(r) by r, which a contour that folds back (a
+U-shaped pit, a tube, an Omega with a neck) does not have. This path keeps every half a curve:
+
+1. **Orient** each traced profile as §2 does (the chord between its far-field ends horizontal,
+   the invagination toward -z, far field at z = 0).
+2. **Axis from both sides**: the median of the two branches' midpoints over 25 heights; the pole
+   where the contour crosses the axis, the deepest such crossing.
+3. **Halves by arc length** from the pole outward, r the signed distance from the axis. Steps 1-3
+   are :func:`~endoforce.forces.meridian.halves.split_meridian_halves`
+   (:mod:`endoforce.forces.meridian.halves`).
+4. **One psi(s)** fitted to all halves jointly by orthogonal distance, smoothing by GCV
+   (:mod:`endoforce.forces.meridian.spline`); each half's pole at its own depth, the axis of a
+   contour
+   with both halves in the fit refined from both sides. The mean meridian runs from the pole to
+   the arc length that half of the halves reach, less :data:`END_MARGIN_NM` (the spline's
+   one-sided end), in the traced frame (far field at z = 0): depth = -z(0).
+
+Per-contour problems are skipped with a reason (:attr:`MeridianSet.skipped`): no clear axis (as
+§2: too few points, depth under 4x the far-field roughness, deepest point in an end region, or no
+height at which both branches cross), a self-intersecting contour, a half whose depth differs
+from the median half's by more than :data:`MAX_DEPTH_RATIO` (orientation puts both far ends of a
+contour at z = 0, so the two halves of one contour share its depth), a half much shorter than
+the others. Fewer than :data:`MIN_HALVES` usable halves is an error of the whole input.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import Counter
+from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+
+from endoforce.forces.meridian.geometry import Meridian
+from endoforce.forces.meridian.halves import (
+    AXIS_LEVELS,
+    BISECTOR_FRACTION,
+    CROSSING_BIN_NM,
+    N_AXIS_LEVELS,
+    MeridianHalf,
+    first_crossing,
+    split_meridian_halves,
+)
+from endoforce.forces.meridian.spline import (
+    KNOT_SPACING_NM,
+    PointSet,
+    fit_psi,
+    weighted_median,
+)
+from endoforce.forces.profile import (
+    ProfileSource,
+    read_sources,
+    select_halves,
+    split_all,
+)
+from endoforce.forces.tracings import ProfileError, SkippedContour
+from endoforce.results import Status
+
+# Public names, with those imported from here before orientation and the halves moved to halves.
+__all__ = [
+    "AXIS_LEVELS", "BISECTOR_FRACTION", "CROSSING_BIN_NM", "END_MARGIN_FRACTION", "END_MARGIN_NM",
+    "FAR_FIELD_Z_NM", "GRID_STEP_NM", "KNOT_SPACING_POINTS", "MAX_DEPTH_RATIO", "MIN_HALF_POINTS",
+    "MIN_HALVES", "MIN_LENGTH_FRACTION", "N_AXIS_LEVELS", "MeanMeridian", "MeridianHalf",
+    "MeridianSet", "first_crossing", "fit_mean_meridian", "load_meridians",
+    "split_meridian_halves",
+]
+
+#: Halves deeper or shallower than this ratio to the median half cannot share one psi(s): a
+#: section that misses the axis is shallower, a different site or stage is not the same shape;
+#: averaging them would give a shape that none of them has.
+MAX_DEPTH_RATIO = 1.5
+#: A half shorter than this fraction of the median half's arc length is skipped: the mean
+#: meridian ends at the shortest half, and one short half would cut every other one.
+MIN_LENGTH_FRACTION = 0.6
+#: Fewest halves one psi(s) is fitted to (fewer cannot show what is shared and what is noise).
+MIN_HALVES = 3
+#: Fewest points a half needs.
+MIN_HALF_POINTS = 5
+#: Step of the mean meridian's arc-length grid, nm.
+GRID_STEP_NM = 0.2
+#: Knots no closer than this many times the median point spacing along a half.
+KNOT_SPACING_POINTS = 1.0
+#: The mean meridian stops this far (at most this fraction of its extent) short of the arc
+#: length that half of the halves reach (:func:`fit_mean_meridian`).
+END_MARGIN_NM = 30.0
+END_MARGIN_FRACTION = 0.1
+#: Height of the far field in the traced frame (orientation puts every contour's ends there), nm.
+FAR_FIELD_Z_NM = 0.0
+
+
+@dataclass(frozen=True)
+class MeanMeridian:
+    """The mean meridian of traced halves (docs/model.md §12.1).
+
+    Attributes
+    ----------
+    meridian : on a uniform s grid (about :data:`GRID_STEP_NM`) from the pole to the shortest
+        half's arc length; z = 0 at its end.
+    halves : the halves fitted (a bootstrap draw repeats some).
+    skipped : contours and halves left out, with their reasons.
+    smoothing : the penalty weight lam, nm^2; ``smoothing_criterion`` "gcv" or "fixed".
+    edf : effective degrees of freedom of the fit (psi, pole depths, axis shifts).
+    rms_residual_nm : rms orthogonal distance of the traced points to the fitted curve.
+    pole_depths_nm : each half's fitted pole below the far field of its own contour (z = 0 of
+        its oriented frame): each half's pole sits at its own depth.
+    status : converged, or stopped at the iteration limit.
+    n_iterations, elapsed_s : Gauss-Newton steps and seconds the fit took.
+    """
+
+    meridian: Meridian
+    halves: tuple[MeridianHalf, ...]
+    skipped: tuple[SkippedContour, ...]
+    smoothing: float
+    smoothing_criterion: str
+    edf: float
+    rms_residual_nm: float
+    pole_depths_nm: tuple[float, ...]
+    status: Status
+    n_iterations: int
+    elapsed_s: float
+
+    def summary(self) -> dict[str, Any]:
+        """Scalar fields with their units, and the status."""
+        m = self.meridian
+        return {"depth_nm": m.depth_nm, "neck_radius_nm": m.neck_radius_nm,
+                "s_end_nm": float(m.s_nm[-1]), "n_halves": len(self.halves),
+                "n_skipped": len(self.skipped), "smoothing_nm2": self.smoothing,
+                "smoothing_criterion": self.smoothing_criterion, "edf": self.edf,
+                "rms_residual_nm": self.rms_residual_nm, "n_iterations": self.n_iterations,
+                "status": str(self.status), "elapsed_s": self.elapsed_s}
+
+
+@dataclass(frozen=True)
+class MeridianSet:
+    """The usable halves of one or more tracings and what was left out (docs/model.md §12.1).
+
+    Attributes
+    ----------
+    sources : the files read (``<memory>`` for in-memory profiles).
+    selection : the named selection of halves ("all": every half).
+    halves : the usable selected halves in a stable order; bootstrap draws index into it.
+    skipped : every contour or half left out, with its reason.
+    """
+
+    sources: tuple[str, ...]
+    selection: str
+    halves: tuple[MeridianHalf, ...]
+    skipped: tuple[SkippedContour, ...] = ()
+
+    def mean(self, indices: Sequence[int] | None = None, *,
+             smoothing: float | None = None) -> MeanMeridian:
+        """The mean meridian of every half, or of the halves ``indices`` (a bootstrap draw,
+        repeats allowed: a half drawn k times weighs k).
+
+        ``smoothing``: a fixed penalty weight (nm^2). Without it the full set's is chosen by GCV,
+        and a draw uses that same weight: GCV counts a repeated half as new data and would
+        under-smooth a draw, so the bands would show the criterion's scatter instead of the
+        data's."""
+        if indices is None:
+            if smoothing is None:
+                return self._gcv_mean
+            return fit_mean_meridian(self.halves, smoothing=smoothing, skipped=self.skipped)
+        n = len(self.halves)
+        bad = [i for i in indices if not 0 <= i < n]
+        if bad:
+            raise ProfileError(f"half index {bad[0]} out of range: the set has {n} halves")
+        counts = Counter(int(i) for i in indices)
+        order = sorted(counts)
+        if len(order) < MIN_HALVES:
+            raise ProfileError(f"the draw holds {len(order)} distinct halves; a mean meridian "
+                               f"needs at least {MIN_HALVES}")
+        lam = self._gcv_mean.smoothing if smoothing is None else smoothing
+        return fit_mean_meridian([self.halves[i] for i in order],
+                                 weights=[float(counts[i]) for i in order],
+                                 smoothing=lam, skipped=self.skipped)
+
+    @cached_property
+    def _gcv_mean(self) -> MeanMeridian:
+        return fit_mean_meridian(self.halves, skipped=self.skipped)
+
+
+# ---------------------------------------------------------------- loading and screening
+
+
+def _screen(halves: list[MeridianHalf], skipped: list[SkippedContour]) -> list[MeridianHalf]:
+    """Drop contours and halves that cannot share one psi(s), each with its reason."""
+
+    def passing(kept: list[MeridianHalf], reason: Any) -> list[MeridianHalf]:
+        out = []
+        for h in kept:
+            why = reason(h)
+            if why is None:
+                out.append(h)
+            else:
+                skipped.append(SkippedContour(f"{h.profile_id} ({h.side} half)", why))
+        return out
+
+    def usable(h: MeridianHalf) -> str | None:
+        if h.r_nm.size < MIN_HALF_POINTS:
+            return (f"only {h.r_nm.size} points from the pole; a half needs at least "
+                    f"{MIN_HALF_POINTS}")
+        if h.depth_nm <= 0:
+            return f"its far end is not above the pole (depth {h.depth_nm:.3g} nm)"
+        return None
+
+    keep = passing(halves, usable)
+    if not keep:
+        return keep
+    median = float(np.median([h.depth_nm for h in keep]))
+
+    def depth_ratio(h: MeridianHalf) -> str | None:
+        ratio = max(h.depth_nm / median, median / h.depth_nm)
+        if ratio <= MAX_DEPTH_RATIO:
+            return None
+        return (f"depth {h.depth_nm:.1f} nm is {ratio:.2f}x off the median half's "
+                f"{median:.1f} nm (> {MAX_DEPTH_RATIO:g}): one psi(s) cannot pass through "
+                "halves of very different depth (a section off the axis, or another stage)")
+
+    keep = passing(keep, depth_ratio)
+    if not keep:
+        return keep
+    median_len = float(np.median([h.arc_length_nm for h in keep]))
+
+    def length(h: MeridianHalf) -> str | None:
+        if h.arc_length_nm >= MIN_LENGTH_FRACTION * median_len:
+            return None
+        return (f"half too short: it reaches s = {h.arc_length_nm:.1f} nm from the pole, under "
+                f"{MIN_LENGTH_FRACTION:g}x the median half's {median_len:.1f} nm (the mean "
+                "meridian ends at the shortest half)")
+
+    return passing(keep, length)
+
+
+def load_meridians(sources: ProfileSource | Sequence[ProfileSource], *,
+                   voxel_nm: float | None = None,
+                   selection: str | None = None) -> MeridianSet:
+    """The usable selected halves of traced profiles of any depth, with every left-out contour
+    and its reason (docs/model.md §12.1; the readers and selections of docs/model.md §2).
+
+    Parameters
+    ----------
+    sources : profile file(s) (.csv, model2point .txt/.pts/.dat, IMOD .mod) and/or
+        :class:`~endoforce.forces.tracings.TracedProfile` objects.
+    voxel_nm : voxel size in nm of IMOD tracings (required for model2point text).
+    selection : a named selection of :func:`endoforce.forces.profile.selections`, or None / "all".
+
+    Raises
+    ------
+    ProfileError
+        A file cannot be read; the selection is unknown or names a missing profile; or fewer
+        than :data:`MIN_HALVES` usable halves remain (the message gives every reason).
+    """
+    names, profiles, skipped = read_sources(sources, voxel_nm)
+    halves: list[MeridianHalf] = split_all(profiles, split_meridian_halves, skipped)
+    sources_t = tuple(dict.fromkeys(names))
+    chosen = _screen(select_halves(halves, selection, skipped) if halves else [], skipped)
+    if len(chosen) < MIN_HALVES:
+        reasons = "; ".join(str(s) for s in skipped) or "none skipped"
+        raise ProfileError(f"{', '.join(sources_t)}: only {len(chosen)} usable halves of "
+                           f"{len(profiles)} profiles; a mean meridian needs at least "
+                           f"{MIN_HALVES} ({reasons})")
+    return MeridianSet(sources=sources_t, selection=selection or "all", halves=tuple(chosen),
+                       skipped=tuple(skipped))
+
+
+# ---------------------------------------------------------------- the fit
+
+
+def fit_mean_meridian(halves: Sequence[MeridianHalf], *, weights: Sequence[float] | None = None,
+                      smoothing: float | None = None, skipped: Sequence[SkippedContour] = (),
+                      knot_spacing_nm: float | None = None,
+                      grid_step_nm: float = GRID_STEP_NM) -> MeanMeridian:
+    """One psi(s) through all ``halves`` (module docstring step 4) as a :class:`MeanMeridian`.
+
+    ``weights`` (one per half) counts bootstrap repeats; ``smoothing`` fixes the penalty weight
+    (nm^2) instead of choosing it by GCV. ``knot_spacing_nm`` defaults to
+    max(:data:`~endoforce.forces.meridian.spline.KNOT_SPACING_NM`, half the median point spacing):
+    knots
+    finer than the tracing's points only add freedom the data cannot fix.
+    """
+    t0 = time.perf_counter()
+    if len(halves) < MIN_HALVES:
+        raise ProfileError(f"{len(halves)} distinct halves; a mean meridian needs at least "
+                           f"{MIN_HALVES}")
+    if weights is not None and len(weights) != len(halves):
+        raise ValueError(f"{len(weights)} weights for {len(halves)} halves")
+    ids = {pid: i for i, pid in enumerate(dict.fromkeys(h.profile_id for h in halves))}
+    points = [PointSet(h.r_nm, h.z_nm, h.s0_nm, ids[h.profile_id],
+                       -1 if h.side == "left" else 1, 1.0 if weights is None else float(w))
+              for h, w in zip(halves, weights or [1.0] * len(halves), strict=True)]
+    if knot_spacing_nm is None:
+        spacing = np.median(np.concatenate([np.hypot(np.diff(h.r_nm), np.diff(h.z_nm))
+                                            for h in halves]))
+        knot_spacing_nm = max(KNOT_SPACING_NM, KNOT_SPACING_POINTS * float(spacing))
+    fit = fit_psi(points, smoothing=smoothing, knot_spacing_nm=knot_spacing_nm)
+    w = np.array([p.weight for p in points])
+    # To the arc length that at least half of the halves reach (their weighted median end), as
+    # fitted (footpoints) and as traced (first guess): a half that strays from the curve near
+    # its end projects its last points onto the end of the model's domain, which no half reaches.
+    s_end = min(weighted_median([float(np.max(s)) for s in fit.s_points_nm], w),
+                weighted_median([h.arc_length_nm for h in halves], w))
+    # Less the last stretch, where the spline is held by points on one side only: its psi''
+    # there rings by ~1e-5 /nm^2 even on clean tracings, and the axial resultant at the end,
+    # which F_axial is (docs/model.md §12.5), carries it times 2 pi r kappa (~2e5 pN nm at
+    # r = 400 nm): 10-800 % off on forward shapes, within 1 % from 30 nm inward.
+    s_end -= min(END_MARGIN_NM, END_MARGIN_FRACTION * s_end)
+    n = max(int(np.floor(s_end / grid_step_nm)) + 1, 3)
+    s = np.linspace(0.0, s_end, n)
+    psi = [fit.spline.derivative(k)(s) if k else fit.spline(s) for k in range(4)]
+    # The traced frame: each half's far field at z = 0, the pole at the halves' mean fitted depth.
+    z_pole = float(np.average(fit.z_pole_nm, weights=w))
+    meridian = Meridian.from_psi(s, *psi, z_pole_nm=z_pole, far_field_z_nm=FAR_FIELD_Z_NM)
+    pole_depths = tuple(-zp for zp in fit.z_pole_nm)
+    return MeanMeridian(meridian=meridian, halves=tuple(halves), skipped=tuple(skipped),
+                        smoothing=fit.smoothing,
+                        smoothing_criterion=fit.criterion,
+                        edf=fit.edf, rms_residual_nm=fit.rms_nm, pole_depths_nm=pole_depths,
+                        status=Status.CONVERGED if fit.converged else Status.STOPPED,
+                        n_iterations=fit.n_iterations, elapsed_s=time.perf_counter() - t0)

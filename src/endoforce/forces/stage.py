@@ -1,0 +1,386 @@
+"""The forces stage, from the membrane to the required actin force (docs/model.md §2-§6, §12):
+the one function behind ``endoforce forces``, ``endoforce sites``, studies and the API.
+
+:func:`required_force` takes the Gaussian of the parameters or traced profiles of any depth,
+fits the membrane (the paper's Gaussian on a graph, docs/model.md §2, or the arc-length spline
+of §12.1), balances it (:func:`endoforce.forces.balance.solve_balance`) and draws bootstrap bands
+over
+the traced halves. It returns a :class:`ForcesResult` of plain data and writes no files (the
+application's ``endoforce.app.stages.forces`` writes them).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from endoforce.choices import PSI_FIT_MAX_NM
+from endoforce.forces.balance import ForceBalance, compute_forces, solve_balance
+from endoforce.forces.bootstrap import BAND_PERCENTILES, bootstrap_draws, percentile_band
+from endoforce.forces.tracings import ProfileError, TracedProfile
+from endoforce.params import Params
+from endoforce.results import Progress, Status, quiet, worst_status
+
+if TYPE_CHECKING:
+    from endoforce.forces.meridian.ingest import MeanMeridian
+    from endoforce.forces.profile import MeanProfile
+
+#: The scalars that get bands, and their summary.json names.
+BAND_KEYS = {"F_A_pN": "F_A_band_pN", "F_axial_pN": "F_axial_band_pN",
+             "F_axial_res_pN": "F_axial_res_band_pN"}
+#: ``profile_fit="auto"`` takes the arc-length spline of docs/model.md §12.1 when the mean
+#: profile is steeper than this (|dw/dr| > 2, 63 degrees): a Gaussian graph cannot follow such
+#: walls (a pit deeper than it is wide), though every contour is still single-valued in r.
+AUTO_MAX_SLOPE = 2.0
+
+
+# ------------------------------------------------------------------------------ the bands
+
+
+@dataclass(frozen=True)
+class Bands:
+    """Bootstrap bands of the headline forces over resampled halves.
+
+    Attributes
+    ----------
+    bands : summary name (``F_A_band_pN``, ...) -> (5th, 95th percentile), pN.
+    samples : scalar name -> the values of the draws that succeeded.
+    n_draws, n_failed : draws made, and draws whose forces could not be computed (their
+        errors are in ``errors``, first few).
+    """
+
+    bands: dict[str, tuple[float, float]]
+    samples: dict[str, np.ndarray]
+    n_draws: int
+    n_failed: int
+    errors: tuple[str, ...] = ()
+
+    def summary(self) -> dict[str, Any]:
+        out: dict[str, Any] = {k: list(v) for k, v in self.bands.items()}
+        out.update(bands_n_draws=self.n_draws, bands_n_failed=self.n_failed)
+        return out
+
+
+def bootstrap_bands(n_halves: int, draw: Callable[[np.ndarray], ForceBalance],
+                    n_draws: int, seed: int = 0) -> Bands:
+    """Resample ``n_halves`` halves with replacement ``n_draws`` times
+    (:func:`endoforce.forces.bootstrap.bootstrap_draws`, the draws of a bootstrap study too);
+    ``draw(indices)`` balances one resample. A draw that fails (a resample with no pulling
+    region, ...) is counted and left out, never silently replaced."""
+    values: dict[str, list[float]] = {k: [] for k in BAND_KEYS}
+    errors: list[str] = []
+    for one in bootstrap_draws(n_halves, n_draws, seed):
+        try:
+            balance = draw(np.asarray(one.halves, dtype=int))
+        except (ValueError, ArithmeticError) as exc:
+            errors.append(f"{type(exc).__name__}: {exc}")
+            continue
+        for k in values:
+            values[k].append(float(getattr(balance, k)))
+    samples = {k: np.asarray(v, float) for k, v in values.items()}
+    bands = {}
+    for k, name in BAND_KEYS.items():
+        if np.isfinite(samples[k]).any():
+            lo, hi = percentile_band(samples[k], BAND_PERCENTILES)
+            bands[name] = (float(lo), float(hi))
+    return Bands(bands, samples, n_draws, len(errors), tuple(errors[:5]))
+
+
+# ------------------------------------------------------------------------------ the result
+
+
+@dataclass(frozen=True)
+class ForcesResult:
+    """The forces stage: the balance, where its membrane came from, the bands.
+
+    ``balance`` is the one balance of docs/model.md §6 and §12 (a graph's or any meridian's).
+    The membrane came from the Gaussian of the parameters, from the Gaussian fit of traced
+    halves (``mean_profile``, docs/model.md §2) or from the arc-length spline of traced halves
+    of any depth (``meridian_fit``, §12.1). ``bands`` are the bootstrap bands over the halves.
+    ``spring`` is the spring-bed balance on the same graph, for the forces figure (None unless
+    asked for with the continuum wall).
+    """
+
+    balance: ForceBalance
+    mean_profile: MeanProfile | None = None
+    meridian_fit: MeanMeridian | None = None
+    bands: Bands | None = None
+    profile_files: tuple[str, ...] = ()
+    selection: str | None = None
+    fm_from: str = "gaussian"
+    poly_fit_max_nm: float = PSI_FIT_MAX_NM
+    spring: ForceBalance | None = None
+    elapsed_s: float = 0.0
+
+    @property
+    def is_graph(self) -> bool:
+        """True when the membrane is a graph w(r) (the paper's figures and growth apply)."""
+        return self.balance.shape is not None
+
+    @property
+    def status(self) -> Status:
+        """Worst of the balance, the profile fit and (stopped) any failed bootstrap draw."""
+        parts = [self.balance.status]
+        for fit in (self.mean_profile, self.meridian_fit):
+            if fit is not None:
+                parts.append(fit.status)
+        if self.bands is not None and self.bands.n_failed:
+            parts.append(Status.STOPPED)
+        return worst_status(*parts)
+
+    def summary(self) -> dict[str, Any]:
+        """summary.json of ``endoforce forces`` (docs/model.md §10)."""
+        out = self.balance.summary()
+        params = out.pop("params")
+        out.update(forces_status=str(self.status), forces_elapsed_s=self.elapsed_s,
+                   f_M_from=self.fm_from)
+        if self.profile_files:
+            out.update(profiles=list(self.profile_files), selection=self.selection or "all")
+        if self.mean_profile is not None:
+            mean = self.mean_profile
+            out.update(profile_fit="gaussian", halves_used=len(mean.halves),
+                       skipped_contours=[str(s) for s in mean.skipped],
+                       profile_fit_status=str(mean.status), profile_fit_rms_nm=mean.fit_rms_nm)
+        if self.meridian_fit is not None:
+            fit = self.meridian_fit.summary()
+            out.update(profile_fit="spline", halves_used=fit["n_halves"],
+                       skipped_contours=[str(s) for s in self.meridian_fit.skipped],
+                       profile_fit_status=fit["status"],
+                       profile_fit_rms_nm=fit["rms_residual_nm"],
+                       profile_fit_smoothing_nm2=fit["smoothing_nm2"],
+                       profile_s_end_nm=fit["s_end_nm"])
+        if self.bands is not None:
+            out.update(self.bands.summary())
+        out["params"] = params
+        return out
+
+    def columns(self) -> dict[str, Any]:
+        """forces.csv's columns (docs/model.md §10)."""
+        return self.balance.columns()
+
+
+# ------------------------------------------------------------------------------ the stage
+
+
+def required_force(params: Params | None = None, *,
+                   profiles: Sequence[str | Path | TracedProfile] | None = None,
+                   selection: str | None = None, voxel_nm: float | None = None,
+                   halves: Sequence[int] | None = None, wall: str = "continuum",
+                   membrane_form: str = "full", fm_from: str = "gaussian",
+                   poly_fit_max_nm: float = PSI_FIT_MAX_NM, spring_comparison: bool = False,
+                   coat: str = "flat", force_direction: str = "normal",
+                   coat_along: str = "arc", profile_fit: str = "auto",
+                   include_membrane: bool = True, include_coat: bool = True, bands: int = 0,
+                   seed: int = 0, wall_options: dict[str, Any] | None = None,
+                   progress: Progress = quiet) -> ForcesResult:
+    """Required actin force on a membrane (docs/model.md §2–6, §12): what ``endoforce
+    forces`` computes, and studies and sites with it.
+
+    Parameters
+    ----------
+    params : model parameters (default the baseline).
+    profiles, selection, voxel_nm : traced profile files (or profiles), the named selection of
+        halves and the voxel size of IMOD coordinates, nm. Default: the Gaussian of ``params``.
+    halves : indices into the loaded halves (a bootstrap draw, repeats allowed; default all).
+    wall : "continuum" (FE contact), "spring" (spring bed) or "none" (wall-free cells).
+    membrane_form : "full" shape equation or the paper's eq. 2 ("paper").
+    fm_from, poly_fit_max_nm : the graph for f_M and f_CGP: "gaussian" or the odd psi(s)
+        "polynomial" fitted up to ``poly_fit_max_nm``.
+    spring_comparison : also balance the spring bed on the same graph (continuum wall only).
+    coat, force_direction, coat_along : "flat" (the paper's) or "full" coat; "normal" (the
+        paper's) or "axial" actin force; the coat along arc length ("arc") or area ("area").
+    profile_fit : how traced halves become the membrane: "gaussian" (the paper's fit of
+        docs/model.md §2; graphs only), "spline" (the arc-length smoothing spline of §12.1,
+        any depth) or "auto" (spline when a contour folds back or the mean profile is steeper
+        than :data:`AUTO_MAX_SLOPE`, else gaussian).
+    include_membrane, include_coat : f_M and f_CGP in the balance (the paper's spring-bed
+        figures leave both out).
+    bands : bootstrap draws over the halves for 5-95 % bands of F_A and F_axial (0: none).
+    seed : seed of the bootstrap draws.
+    wall_options : options of the wall solver (mesh size, order, spring factor).
+
+    Raises
+    ------
+    ProfileError
+        A bad profile file, or an input error of the stage on traced profiles (the message
+        then names the files).
+    """
+    t0 = time.perf_counter()
+    params = Params() if params is None else params
+    if (bands or halves is not None) and not profiles:
+        raise ValueError(f"{'bands' if bands else 'halves'} need traced profiles (--profiles): "
+                         "the bootstrap resamples their halves")
+    model = dict(wall=wall, coat=coat if include_coat else "none", direction=force_direction,
+                 coat_along=coat_along, membrane_form=membrane_form,
+                 include_membrane=include_membrane, wall_options=wall_options)
+    paper_stage = (coat, force_direction, coat_along) == ("flat", "normal", "arc") \
+        and wall != "none"
+    files = tuple(str(p) for p in profiles or ())
+    with naming(files):  # errors about traced files name them
+        graph = None
+        if profiles:
+            progress(f"reading {len(profiles)} profile file(s), selection {selection or 'all'}")
+            graph = graph_profiles(profiles, voxel_nm, selection, profile_fit)
+        if profiles and graph is None:
+            balance, fit, band = _meridian_forces(params, profiles, selection, voxel_nm,
+                                                  halves, bands, seed, model, progress)
+            return ForcesResult(balance=balance, meridian_fit=fit, bands=band,
+                                profile_files=files, selection=selection, fm_from="spline",
+                                elapsed_s=time.perf_counter() - t0)
+        pset, mean = graph or (None, None)
+        if mean is not None:
+            mean = mean if halves is None else pset.mean(halves)
+            for skipped in mean.skipped:
+                progress(f"skipped {skipped}")
+            params = params.replace(A=mean.A_nm, beta=mean.beta_per_nm2)
+            progress(f"mean profile: A = {mean.A_nm:.3f} nm, beta = {mean.beta_per_nm2:.4e} nm^-2 "
+                     f"({len(mean.halves)} halves, fit rms {mean.fit_rms_nm:.3f} nm, "
+                     f"fit {mean.status})")
+        shape, membrane_shape = _graph_shapes(params, mean, fm_from, poly_fit_max_nm)
+        progress(f"forces: {wall} wall, {model['coat']} coat, {force_direction} force, f_M "
+                 f"form {membrane_form}, f_M from {fm_from}")
+        balance = _graph_balance(params, shape, membrane_shape, model, paper_stage)
+        progress(f"F_A = {balance.F_A_pN:.0f} pN, R_W = {balance.R_W_nm:.2f} nm, net "
+                 f"residual {balance.net_force_residual:.2e}, delta {balance.delta_nm:.3f} nm, "
+                 f"F_axial = {balance.F_axial_pN:.1f} pN")
+        spring = None
+        if spring_comparison and wall == "continuum":
+            spring = _graph_balance(params, shape, membrane_shape,
+                                    {**model, "wall": "spring", "wall_options": None}, False)
+        band = None
+        if bands:
+            from endoforce.forces.shape import GaussianShape
+
+            progress(f"bands: {bands} bootstrap draws over {len(pset.halves)} halves")
+
+            def draw(idx: np.ndarray) -> ForceBalance:
+                fit = pset.mean(idx)
+                return _graph_balance(params, GaussianShape(fit.A_nm, fit.beta_per_nm2), None,
+                                      model, False)
+
+            band = bootstrap_bands(len(pset.halves), draw, bands, seed)
+    return ForcesResult(balance=balance, mean_profile=mean, bands=band, profile_files=files,
+                        selection=selection, fm_from=fm_from, poly_fit_max_nm=poly_fit_max_nm,
+                        spring=spring, elapsed_s=time.perf_counter() - t0)
+
+
+def _graph_balance(params: Params, shape: Any, membrane_shape: Any, model: dict[str, Any],
+                   require_width: bool) -> ForceBalance:
+    """:func:`endoforce.forces.balance.compute_forces` with the stage's model options."""
+    return compute_forces(params, shape=shape, membrane_shape=membrane_shape,
+                          wall=model["wall"], coat=model["coat"], direction=model["direction"],
+                          coat_along=model["coat_along"], membrane_form=model["membrane_form"],
+                          include_membrane=model["include_membrane"],
+                          wall_options=model["wall_options"], require_width=require_width)
+
+
+def _meridian_forces(params: Params, profiles: Sequence[Any], selection: str | None,
+                     voxel_nm: float | None, halves: Sequence[int] | None, bands: int,
+                     seed: int, model: dict[str, Any], progress: Progress
+                     ) -> tuple[ForceBalance, MeanMeridian, Bands | None]:
+    """Traced halves of any depth -> the mean meridian (docs/model.md §12.1, at the full set's
+    smoothing weight for a draw ``halves``) -> its balance, with bands over the halves."""
+    from endoforce.forces.meridian.ingest import load_meridians
+
+    loaded = load_meridians(profiles, voxel_nm=voxel_nm, selection=selection)
+    for skipped in loaded.skipped:
+        progress(f"skipped {skipped}")
+    mean = loaded.mean(halves)
+    m = mean.meridian
+    neck = "" if m.neck_radius_nm is None else f", neck radius {m.neck_radius_nm:.1f} nm"
+    progress(f"mean meridian: {len(mean.halves)} halves, depth {m.depth_nm:.1f} nm{neck}, "
+             f"arc length {m.s_nm[-1]:.1f} nm, fit rms {mean.rms_residual_nm:.3f} nm "
+             f"({mean.smoothing_criterion} smoothing {mean.smoothing:.3g} nm^2, {mean.status})")
+    balance = solve_balance(m, params, **model)
+    progress(f"F_A = {balance.F_A_pN:.1f} pN, R_W = {balance.R_W_nm:.2f} nm, F_axial = "
+             f"{balance.F_axial_pN:.1f} pN (resultant {balance.F_axial_res_pN:.1f} pN)")
+    band = None
+    if bands:
+        progress(f"bands: {bands} bootstrap draws over {len(loaded.halves)} halves")
+        band = bootstrap_bands(
+            len(loaded.halves),
+            lambda idx: solve_balance(loaded.mean(idx, smoothing=mean.smoothing).meridian,
+                                      params, **model), bands, seed)
+        if band.n_failed:
+            progress(f"bands: {band.n_failed} of {bands} draws failed ({band.errors[0]})")
+    return balance, mean, band
+
+
+# ------------------------------------------------------------------------------ inputs
+
+
+@contextmanager
+def naming(files: Sequence[str]) -> Iterator[None]:
+    """An input error about traced profile ``files`` that does not name them (the mean profile
+    is too short, its forces have no R_W, ...) gets their names in front, so the user knows
+    which input it is about."""
+    try:
+        yield
+    except ValueError as exc:
+        names = [str(f) for f in files]
+        if not names or any(n in str(exc) for n in names):
+            raise
+        what = "" if isinstance(exc, ProfileError) else "mean profile: "
+        raise ProfileError(f"{', '.join(names)}: {what}{exc}") from exc
+
+
+def graph_profiles(profiles: Sequence[Any], voxel_nm: float | None, selection: str | None,
+                   profile_fit: str) -> tuple[Any, Any] | None:
+    """The halves and their mean profile for the Gaussian fit of docs/model.md §2, or None
+    when the spline of §12.1 is to be used ("spline"; or "auto" and a contour folds back, none
+    is a graph, or the mean profile is too steep for a graph)."""
+    from endoforce.choices import PROFILE_FITS
+    from endoforce.forces.profile import OVERHANG, load_profiles
+
+    if profile_fit not in PROFILE_FITS:
+        raise ValueError(f"profile_fit={profile_fit!r} is not one of {', '.join(PROFILE_FITS)}")
+    if profile_fit == "spline":
+        return None
+    try:
+        pset = load_profiles(profiles, voxel_nm=voxel_nm, selection=selection)
+    except ProfileError as exc:  # a file error, or no graph among the profiles
+        if profile_fit == "auto" and OVERHANG in str(exc):
+            return None
+        raise
+    if profile_fit == "auto" and any(OVERHANG in s.reason for s in pset.skipped):
+        return None
+    mean = pset.mean()
+    if profile_fit == "auto" and _steepest_slope(mean) > AUTO_MAX_SLOPE:
+        return None
+    return pset, mean
+
+
+def _steepest_slope(mean: Any) -> float:
+    """Largest |dw/dr| of a mean profile (docs/model.md §2 step 3)."""
+    return float(np.max(np.abs(np.gradient(mean.w_nm, mean.r_nm))))
+
+
+def _graph_shapes(params: Params, mean: Any, fm_from: str, poly_fit_max_nm: float) -> tuple:
+    """The Gaussian of ``params`` and the shape for f_M (the psi(s) polynomial or None)."""
+    from endoforce.forces.profile import psi_polynomial_shape
+    from endoforce.forces.shape import GaussianShape
+
+    shape = GaussianShape.from_params(params)
+    membrane_shape = (psi_polynomial_shape(shape, mean, poly_fit_max_nm)
+                      if fm_from == "polynomial" else None)
+    return shape, membrane_shape
+
+
+def site_profiles(path: str | Path, object_id: str | None,
+                  voxel_nm: float | None) -> list[TracedProfile] | list[str]:
+    """The traced profiles of one site: the whole file, or the profiles of one IMOD object."""
+    if object_id is None:
+        return [str(path)]
+    from endoforce.forces.tracings import read_tracing
+
+    tracing = read_tracing(path, voxel_nm=voxel_nm)
+    chosen = [p for p in tracing.profiles if p.profile_id.split(":")[1:2] == [object_id]]
+    if not chosen:
+        raise ProfileError(f"{path}: no profiles of object {object_id}")
+    return chosen
