@@ -105,22 +105,32 @@ nav:
   - Tutorials: generated/tutorials
   - API reference:
       - api/index.md
-      - endoforce: api/endoforce.md
-      - params: api/params.md
-      - results: api/results.md
-      - stages: api/stages.md
-      - pipeline: api/pipeline.md
-      - profile: api/profile.md
-      - tracings: api/tracings.md
-      - shape: api/shape.md
-      - membrane: api/membrane.md
-      - balance: api/balance.md
-      - meridian: api/meridian.md
-      - sites: api/sites.md
-      - wall: api/wall.md
-      - actin: api/actin.md
-      - inverse: api/inverse.md
-      - estimates: api/estimates.md
-      - study: api/study.md
-      - plots: api/plots.md
+      - Base:
+          - endoforce: api/endoforce.md
+          - params: api/params.md
+          - results: api/results.md
+          - newton: api/newton.md
+      - endoforce.forces:
+          - tracings: api/tracings.md
+          - profile: api/profile.md
+          - shape: api/shape.md
+          - meridian: api/meridian.md
+          - membrane: api/membrane.md
+          - coat: api/coat.md
+          - wall: api/wall.md
+          - envelope: api/envelope.md
+          - balance: api/balance.md
+          - bootstrap: api/bootstrap.md
+          - forces.stage: api/forces_stage.md
+          - estimates: api/estimates.md
+      - endoforce.shapes: api/shapes.md
+      - endoforce.actin: api/actin.md
+      - endoforce.inverse: api/inverse.md
+      - endoforce.study: api/study.md
+      - endoforce.app:
+          - stages: api/stages.md
+          - pipeline: api/pipeline.md
+          - sites: api/sites.md
+          - files: api/files.md
+          - plots: api/plots.md
   - CLI reference: cli.md

@@ -20,8 +20,9 @@ from pathlib import Path
 import numpy as np
 
 from endoforce.actin.options import GrowthOptions
+from endoforce.app.inverse_io import write_inversion_outputs
 from endoforce.forces.balance import compute_forces
-from endoforce.inverse import InversionOptions, invert, write_inversion_outputs
+from endoforce.inverse import InversionOptions, invert
 from endoforce.params import Params
 
 

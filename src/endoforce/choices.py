@@ -85,8 +85,8 @@ class Registry:
         return len(self.choices)
 
 
-#: Wall models (docs/model.md §5, §12.6). The graph balance dispatches the graph ones in
-#: ``endoforce.forces.balance.WALL_SOLVERS``; membranes of any depth add "none".
+#: Wall models (docs/model.md §5, §12.6). The balance dispatches the ones with a solver through
+#: ``endoforce.forces.envelope.WALL_SOLVERS``; "none" needs none.
 WALLS = Registry("wall", (
     Choice("continuum", "two-layer elastic contact by finite elements (docs/model.md §5)"),
     Choice("spring", "spring bed of stiffness E_W / h_W (docs/model.md §5)"),

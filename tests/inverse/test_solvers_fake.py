@@ -5,6 +5,7 @@ import pickle
 import numpy as np
 import pytest
 
+from endoforce.app.inverse_io import write_inversion_outputs
 from endoforce.inverse import (
     METHODS,
     GaussNewtonOptions,
@@ -13,7 +14,6 @@ from endoforce.inverse import (
     fit_error,
     invert,
     tanh_profile,
-    write_inversion_outputs,
 )
 from endoforce.params import Params
 from endoforce.results import Status

@@ -1,4 +1,4 @@
-"""The whole job, ``endoforce.run`` (docs/architecture.md, "Pipeline").
+"""The whole job, ``endoforce.run`` (docs/architecture.md, "Packages and modules").
 
 :func:`run` does exactly what ``endoforce run`` does: forces, the paper's linear-strain fit, the
 full-magnitude growth fit, the estimates and the report, and returns a :class:`RunResult` whose
@@ -91,7 +91,7 @@ class RunResult:
         return paths + self._write_summary_and_report(out, figures=figures)
 
     def _write_fits(self, out: Path, *, figures: bool) -> list[Path]:
-        from endoforce.inverse import write_inversion_outputs
+        from endoforce.app.inverse_io import write_inversion_outputs
 
         paths = []
         if self.linear_fit is not None and figures:
@@ -145,9 +145,9 @@ def run(params: Params | None = None, *, out_dir: str | Path | None = None,
     RunResult
     """
     from endoforce.actin.options import GrowthOptions
-    from endoforce.app.inverse_io import inversion_figure_jobs
+    from endoforce.app.inverse_io import inversion_figure_jobs, write_inversion_outputs
     from endoforce.forces.estimates import all_estimates
-    from endoforce.inverse import InversionOptions, invert, write_inversion_outputs
+    from endoforce.inverse import InversionOptions, invert
 
     t0 = time.perf_counter()
     params = Params() if params is None else params
@@ -230,7 +230,8 @@ def linear_fit_stage(r_nm: Any, f_A_mpa: Any, params: Params, options: Any,
     """The paper's linear-strain, normalised fit (its Fig. 7) and, with ``out`` and
     ``figures``, its figures (linear_growth_*.png): one call, which :func:`run` hands to the
     background process (no other stage waits for it)."""
-    from endoforce.inverse import invert, write_inversion_outputs
+    from endoforce.app.inverse_io import write_inversion_outputs
+    from endoforce.inverse import invert
 
     fit = invert(r_nm, f_A_mpa, params, method="paper", linear=True, options=options)
     if out is not None and figures:

@@ -1,11 +1,9 @@
 """Many traced endocytic sites at once: ``endoforce sites`` (docs/model.md §12 and §10).
 
 One site is one traced file, or one object of an IMOD model that holds several. Every site goes
-through the forces stage of ``endoforce forces`` (:func:`endoforce.forces.stage.required_force`: the
-paper's
-graph balance or the any-depth one, as that command decides, so a site and ``endoforce forces``
-on its file give the same numbers) as one point on the study runner
-(:func:`endoforce.study.runner.run_points`: Dask, resumable, one JSON record per site in
+through the forces stage of ``endoforce forces`` (:func:`endoforce.forces.stage.required_force`,
+so a site and ``endoforce forces`` on its file give the same numbers) as one point on the study
+runner (:func:`endoforce.study.runner.run_points`: Dask, resumable, one JSON record per site in
 ``points/``), and the records are assembled into ``sites.csv`` (one row a site) and
 ``sites.png`` (total force against depth, with bootstrap bands). A site that fails is a row
 with status ``failed`` and its error; the others are unaffected.

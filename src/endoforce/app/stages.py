@@ -1,4 +1,4 @@
-"""The stages of a job, one function per command (docs/architecture.md, "Pipeline").
+"""The stages of a job, one function per command (docs/architecture.md, "Packages and modules").
 
 :func:`forces` (``endoforce forces``), :func:`growth` (``endoforce growth``) and
 :func:`inversion` (``endoforce invert``); :func:`endoforce.app.pipeline.run` chains them into
@@ -232,7 +232,7 @@ class InversionRun:
     def write_files(self, out_dir: str | Path, *, figures: bool = True) -> list[Path]:
         """forces.csv, growth_profile.csv and, with ``figures``, growth_profile.png,
         growth_force_fit.png and growth_fig5.png of the regrown fit."""
-        from endoforce.inverse import write_inversion_outputs
+        from endoforce.app.inverse_io import write_inversion_outputs
 
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)

@@ -2,10 +2,11 @@
 iterative correction and a Levenberg-Marquardt solver with FE sensitivities.
 
 Main entry points: :func:`invert` (returns an :class:`InversionResult`; methods in
-:data:`METHODS`), :func:`write_inversion_outputs`, :func:`lgt_height`, :func:`growth_from_force`
-and :func:`fit_error`. This package file only re-exports, lazily: a name is imported from its
-module on first use, so ``from endoforce.inverse.metrics import fit_error`` (``endoforce
-growth``'s E_A) does not load the solvers, scipy's B-splines and the figures' modules.
+:data:`METHODS`), :func:`lgt_height`, :func:`growth_from_force` and :func:`fit_error`; the
+files of a fit are written by the application (:mod:`endoforce.app.inverse_io`). This package
+file only re-exports, lazily: a name is imported from its module on first use, so ``from
+endoforce.inverse.metrics import fit_error`` (``endoforce growth``'s E_A) does not load the
+solvers and scipy's B-splines.
 """
 
 import importlib
@@ -35,7 +36,6 @@ _EXPORTS = {
     "normalise": "endoforce.inverse.lgt",
     "tanh_profile": "endoforce.actin.profiles",
     "width_20_80": "endoforce.inverse.metrics",
-    "write_inversion_outputs": "endoforce.app.inverse_io",
 }
 
 __all__ = [
@@ -43,7 +43,7 @@ __all__ = [
     "GrowthBasis", "InversionOptions", "InversionResult", "NetForceWarning", "Stop",
     "default_forward_model", "default_stop", "fit_error", "growth_from_force", "hole_radius",
     "invert", "lgt_constant", "lgt_height", "lgt_profile", "normalise", "tanh_profile",
-    "width_20_80", "write_inversion_outputs",
+    "width_20_80",
 ]
 
 
