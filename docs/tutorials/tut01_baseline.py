@@ -80,8 +80,7 @@ for name, f in [("turgor P0", np.full(r.size, b.P0_mpa)), ("wall f_W", b.f_W_mpa
 # The figure of `endoforce forces` (the paper's Fig. 6): on top the required force with and
 # without the coat, and the spring-bed wall's f_A for comparison; below, the parts f_W, f_M and
 # f_CGP. `endoforce.app.plots` returns plain matplotlib `Figure` objects:
-# `fig.savefig("forces.png")`
-# to keep one, or restyle it for a paper.
+# `fig.savefig("forces.png")` to keep one, or restyle it for a paper.
 from endoforce.app import plots
 
 others = [("$f_A$ spring bed", result.forces.spring)] if result.forces.spring else []

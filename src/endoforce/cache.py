@@ -3,9 +3,9 @@ the condensed continuum-wall model (docs/wall.md, "Cache") and the growth body's
 discretisation (docs/growth.md, "Cache").
 
 Both depend only on a few parameters and the mesh options (their *key*): the condensed wall
-(:class:`endoforce.forces.wall.continuum.ContinuumWallModel`) never on the membrane profile, the
-growth
-discretisation (:class:`endoforce.actin.discretisation.Discretisation`) only on R_A and the FE
+(:class:`endoforce.forces.wall.continuum.ContinuumWallModel`) never on the membrane profile,
+the growth discretisation (:class:`endoforce.actin.discretisation.Discretisation`) only on R_A
+and the FE
 options. Building either takes NGSolve's import and a meshing and an assembly in every fresh
 ``endoforce forces``, ``growth``, ``invert`` or ``run`` (benchmarks/RESULTS.md). Once built,
 the arrays are written here as one ``.npz`` file (arrays and a JSON header, no pickles) named

@@ -4,9 +4,9 @@ that imports nothing heavy (standard library only).
 Each registry is one table of names with a one-line description: the wall models, the membrane
 force forms, the coat variants, the coat models of the shape equation, the directions of the
 actin force and the coat's coordinates. The command line's choices
-(:mod:`endoforce.app.cli_options`),
-the study schema (:mod:`endoforce.study`), the parameter check of ``cgp_variant``
-(:mod:`endoforce.params`) and the solvers' dispatch tables are all derived from these, so that
+(:mod:`endoforce.app.cli_options`), the study schema (:mod:`endoforce.study`), the parameter
+check of ``cgp_variant`` (:mod:`endoforce.params`) and the solvers' dispatch tables are all
+derived from these, so that
 adding a name is one entry here and one in its dispatch (tests/test_registries.py fails while the
 two differ). Importing :mod:`endoforce.app.cli` stays free of scipy, NGSolve and matplotlib
 (tests/test_cli.py).

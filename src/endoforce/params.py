@@ -24,8 +24,8 @@ KBT_PN_NM = 4.11
 #: The paper does not print it; it is the one allowed calibration: the beta for which the
 #: baseline continuum-wall model gives R_W = 48 nm. Recomputed by
 #: ``python -m endoforce.app.calibrate`` (see docs/calibration.md): continuum wall at its
-#: defaults
-#: (P2 Taylor-Hood, 1 nm contact faces) gives R_W = 48.000 nm, F_A = 2787 pN (paper 2800).
+#: defaults (P2 Taylor-Hood, 1 nm contact faces) gives R_W = 48.000 nm, F_A = 2787 pN (paper
+#: 2800).
 BETA_DEFAULT = 2.047743e-03
 #: False until BETA_DEFAULT has been obtained from the continuum-wall calibration.
 BETA_CALIBRATED = True

@@ -118,9 +118,8 @@ def forces_figure(balance: ForceBalance,
 
 
 def wall_sensitivity_figures(sens: Any) -> tuple[Figure, Figure]:
-    """Fig. A6 from a :class:`endoforce.forces.wall_sensitivity.WallSensitivity` (eq. A5): (a) f_W +
-    P_n
-    at each pressure; (b) f_W + P0 with the band -+ alpha_T, R'_W and its range."""
+    """Fig. A6 from a :class:`endoforce.forces.wall_sensitivity.WallSensitivity` (eq. A5):
+    (a) f_W + P_n at each pressure; (b) f_W + P0 with the band -+ alpha_T, R'_W and its range."""
     r = sens.r_nm
     fig_a = Figure(figsize=(5.5, 3.6), layout="constrained")
     ax = fig_a.subplots()

@@ -97,9 +97,8 @@ def site_points(files: Sequence[str | Path], params: Params, *, voxel_nm: float 
 
 
 def analyse_site(point: SitePoint) -> dict[str, Any]:
-    """The forces of one site (runs in a worker): :func:`endoforce.forces.stage.required_force`, the
-    function
-    of ``endoforce forces``, with the site's options; outputs and curves along s."""
+    """The forces of one site (runs in a worker): :func:`endoforce.forces.stage.required_force`,
+    the function of ``endoforce forces``, with the site's options; outputs and curves along s."""
     from endoforce.forces.stage import required_force, site_profiles
 
     opts = {_FORCES_KEYWORDS.get(k, k): v for k, v in point.options}
@@ -146,8 +145,7 @@ def run_sites(files: Sequence[str | Path], out_dir: str | Path, params: Params |
     voxel_nm : voxel size of IMOD coordinates, nm.
     scheduler, n_workers : as :func:`endoforce.study.run_study` ("synchronous" runs here).
     options : the forces options of :func:`endoforce.forces.stage.required_force` (wall, coat,
-    direction
-        (its ``force_direction``), coat_along, profile_fit, bands, seed, selection).
+        direction (its ``force_direction``), coat_along, profile_fit, bands, seed, selection).
     """
     from endoforce.study.runner import run_points
 

@@ -7,12 +7,10 @@ C = kappa_i C_i / kappa (§12.2). Its users:
 
 - the paper's coat force on a graph, f_CGP = Lap_s(kappa_i C_i) (§4, eq. 10:
   :func:`endoforce.forces.membrane.coat_force`), and the flat coat of membranes of any depth
-  (§12.3),
-  from :attr:`CoatFields.coat_moment`;
+  (§12.3), from :attr:`CoatFields.coat_moment`;
 - the full coat of the shape equation, inverse (:mod:`endoforce.forces.meridian.mechanics`) and
-  forward
-  (:mod:`endoforce.shapes.forward`, which evaluates the fields at the (s, r, cos psi, A) of the
-  shape it is still looking for), from kappa, C and their derivatives.
+  forward (:mod:`endoforce.shapes.forward`, which evaluates the fields at the (s, r, cos psi, A)
+  of the shape it is still looking for), from kappa, C and their derivatives.
 
 Variants (``cgp_variant``, the registry :data:`endoforce.choices.COAT_VARIANTS`):
 
@@ -188,8 +186,8 @@ def bare_fields(kappa_B: float, s: np.ndarray) -> CoatFields:
 
 def coat_fields(meridian, params: Params, along: str = "arc") -> CoatFields:
     """The coat of ``params`` on a meridian (anything with ``s_nm``, ``r_nm``, ``psi`` and
-    ``area_nm2``, e.g. :class:`endoforce.forces.meridian.geometry.Meridian`), docs/model.md
-    §12.2."""
+    ``area_nm2``, e.g. :class:`endoforce.forces.meridian.geometry.Meridian`), docs/model.md §12.2.
+    """
     coat = Coat.from_params(params, along)
     if along == "arc":
         return coat.fields(params.kappa_B, meridian.s_nm)

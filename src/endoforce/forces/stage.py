@@ -3,10 +3,9 @@ the one function behind ``endoforce forces``, ``endoforce sites``, studies and t
 
 :func:`required_force` takes the Gaussian of the parameters or traced profiles of any depth,
 fits the membrane (the paper's Gaussian on a graph, docs/model.md §2, or the arc-length spline
-of §12.1), balances it (:func:`endoforce.forces.balance.solve_balance`) and draws bootstrap bands
-over
-the traced halves. It returns a :class:`ForcesResult` of plain data and writes no files (the
-application's ``endoforce.app.stages.forces`` writes them).
+of §12.1), balances it (:func:`endoforce.forces.balance.solve_balance`) and draws bootstrap
+bands over the traced halves. It returns a :class:`ForcesResult` of plain data and writes no
+files (the application's ``endoforce.app.stages.forces`` writes them).
 """
 
 from __future__ import annotations

@@ -4,8 +4,7 @@
 Both are evaluated along the solution while it is being found, so they are functions of the
 arc length s and of the membrane area from the pole, A(s) = int 2 pi r ds. The coat is that of
 :mod:`endoforce.forces.coat` (re-exported here: :class:`Coat`, :class:`CoatFields`,
-:func:`bare_fields`);
-the actin force's profile is defined here.
+:func:`bare_fields`); the actin force's profile is defined here.
 """
 
 from __future__ import annotations

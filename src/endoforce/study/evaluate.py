@@ -76,9 +76,8 @@ def evaluate_point(point: StudyPoint) -> dict[str, Any]:
 
 def run_forces(point: StudyPoint) -> ForcesResult:
     """The forces stage of a point: ``endoforce.forces.stage.required_force``, the function of
-    ``endoforce
-    forces`` (docs/model.md §2-6, §12), on the point's traced profiles and halves (a bootstrap
-    draw), with its [forces] options; no files, no figures."""
+    ``endoforce forces`` (docs/model.md §2-6, §12), on the point's traced profiles and halves (a
+    bootstrap draw), with its [forces] options; no files, no figures."""
     options: dict[str, Any] = dict(point.forces_options)
     wall_options = {k: options.pop(k) for k in WALL_OPTIONS if k in options}
     spring_options = {k: options.pop(k) for k in SPRING_OPTIONS if k in options}

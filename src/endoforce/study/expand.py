@@ -74,9 +74,8 @@ def bootstrap_points(template: StudyPoint, bootstrap: BootstrapSpec,
 def count_halves(profiles: str, selection: str | None, voxel_nm: float | None,
                  profile_fit: str = "auto") -> int:
     """Number of halves the forces stage (``endoforce.forces.stage.required_force``) loads from
-    ``profiles``:
-    the graph loader's (docs/model.md §2) or the meridian loader's (§12.1), as ``profile_fit``
-    and the tracing decide; a point's ``halves`` index that set."""
+    ``profiles``: the graph loader's (docs/model.md §2) or the meridian loader's (§12.1), as
+    ``profile_fit`` and the tracing decide; a point's ``halves`` index that set."""
     # the stage's own choice of loader, so that the two cannot disagree
     from endoforce.forces.meridian.ingest import load_meridians
     from endoforce.forces.stage import graph_profiles

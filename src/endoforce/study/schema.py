@@ -14,8 +14,8 @@ from typing import Any
 from endoforce.params import Params
 
 #: Version of the point record layout; part of every point key, so a layout change recomputes.
-#: 2: the forces stage is ``endoforce.forces.stage.required_force`` (any-depth outputs, curves along
-#: s).
+#: 2: the forces stage is ``endoforce.forces.stage.required_force`` (any-depth outputs, curves
+#: along s).
 POINT_SCHEMA_VERSION = 2
 #: Sweep layouts.
 MODES = ("grid", "zip", "bootstrap")

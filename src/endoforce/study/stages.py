@@ -17,9 +17,8 @@ from endoforce.choices import COAT_ALONG, COATS, FORCE_DIRECTIONS, MEMBRANE_FORM
 from endoforce.study.schema import StudyError
 
 #: Options of the [forces] table passed to the forces stage
-#: (``endoforce.forces.stage.required_force``, the
-#: function of ``endoforce forces``), with their allowed values; the any-depth ones
-#: (docs/model.md §12) are the command's choices.
+#: (``endoforce.forces.stage.required_force``, the function of ``endoforce forces``), with their
+#: allowed values; the any-depth options (docs/model.md §12) are the command's choices.
 FORCES_OPTIONS: dict[str, tuple[Any, ...]] = {
     "include_membrane": (True, False),
     "include_coat": (True, False),

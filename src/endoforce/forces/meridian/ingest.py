@@ -13,10 +13,9 @@ U-shaped pit, a tube, an Omega with a neck) does not have. This path keeps every
    (:mod:`endoforce.forces.meridian.halves`).
 4. **One psi(s)** fitted to all halves jointly by orthogonal distance, smoothing by GCV
    (:mod:`endoforce.forces.meridian.spline`); each half's pole at its own depth, the axis of a
-   contour
-   with both halves in the fit refined from both sides. The mean meridian runs from the pole to
-   the arc length that half of the halves reach, less :data:`END_MARGIN_NM` (the spline's
-   one-sided end), in the traced frame (far field at z = 0): depth = -z(0).
+   contour with both halves in the fit refined from both sides. The mean meridian runs from the
+   pole to the arc length that half of the halves reach, less :data:`END_MARGIN_NM` (the
+   spline's one-sided end), in the traced frame (far field at z = 0): depth = -z(0).
 
 Per-contour problems are skipped with a reason (:attr:`MeridianSet.skipped`): no clear axis (as
 §2: too few points, depth under 4x the far-field roughness, deepest point in an end region, or no
@@ -280,9 +279,8 @@ def fit_mean_meridian(halves: Sequence[MeridianHalf], *, weights: Sequence[float
 
     ``weights`` (one per half) counts bootstrap repeats; ``smoothing`` fixes the penalty weight
     (nm^2) instead of choosing it by GCV. ``knot_spacing_nm`` defaults to
-    max(:data:`~endoforce.forces.meridian.spline.KNOT_SPACING_NM`, half the median point spacing):
-    knots
-    finer than the tracing's points only add freedom the data cannot fix.
+    max(:data:`~endoforce.forces.meridian.spline.KNOT_SPACING_NM`, half the median point
+    spacing): knots finer than the tracing's points only add freedom the data cannot fix.
     """
     t0 = time.perf_counter()
     if len(halves) < MIN_HALVES:

@@ -1,7 +1,6 @@
-"""The pieces of the psi(s) model that :mod:`endoforce.forces.meridian.spline` fits (docs/model.md
-§12.1):
-the odd spline basis, the model curve on its working grid, the linearised penalised step and the
-first-guess helpers.
+"""The pieces of the psi(s) model that :mod:`endoforce.forces.meridian.spline` fits
+(docs/model.md §12.1): the odd spline basis, the model curve on its working grid, the
+linearised penalised step and the first-guess helpers.
 
 psi is a B-spline of degree 5 on uniform knots mirrored about s = 0 with antisymmetric coefficients
 (:class:`Basis`): psi is odd in s, so psi(0) = psi''(0) = 0 exactly and every derivative up to

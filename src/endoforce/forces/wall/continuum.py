@@ -8,8 +8,7 @@ Contact on z = 0: gap = u_z^wall - u_z^membrane >= 0, pressure p >= 0, p gap = 0
 
 Both bodies are assembled once (NGSolve, P``order``) and condensed onto the nodal z-displacements
 of the contact face (:mod:`endoforce.forces.wall.fe`); delta enters as a rigid shift of the
-membrane, so
-every delta and every active-set step is a small dense problem
+membrane, so every delta and every active-set step is a small dense problem
 (:mod:`endoforce.forces.wall.contact`).
 """
 
