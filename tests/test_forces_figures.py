@@ -27,6 +27,8 @@ CASES = {
                    wall="spring"),
     # four times the turgor and a coat four times as stiff: larger numbers on the force axes
     "strong": dict(params=Params().replace(P0=2.0, kappa_CGP=4 * Params().kappa_CGP)),
+    # the one balance on the paper's graph without a wall: f_A pulls everywhere, no R_W
+    "no-wall": dict(params=Params(), wall="none", coat="full", force_direction="axial"),
 }
 
 

@@ -102,11 +102,12 @@ def forces_figure(balance: ForceBalance,
                 label=f"{label} ($R_W$={other.R_W_nm:.1f} nm, $F_A$={other.F_A_pN:.0f} pN)")
     for a in (ax, ax2):
         a.axhline(0, color="0.6", lw=0.6)
-        a.axvline(balance.R_W_nm, color="0.5", ls="--", lw=0.8)
+        if np.isfinite(balance.R_W_nm):  # NaN: f_A never turns from pulling to pushing
+            a.axvline(balance.R_W_nm, color="0.5", ls="--", lw=0.8)
     ax.text(0.02, 0.95, f"$R_W$ = {balance.R_W_nm:.1f} nm\n$F_A$ = {balance.F_A_pN:.0f} pN",
             transform=ax.transAxes, va="top", fontsize=9)
-    ax.set(ylabel="force density (MPa)",
-           title=f"Required actin force ({balance.wall.model} wall)")
+    wall = "no wall" if balance.wall is None else f"{balance.wall_model} wall"
+    ax.set(ylabel="force density (MPa)", title=f"Required actin force ({wall})")
     ax.legend(fontsize=7, loc="lower right")
     ax2.plot(r, f_W, "C0", label=r"$f_W$")
     ax2.plot(r, f_M, "C1", label=r"$f_M$")
