@@ -115,3 +115,28 @@ def test_forces_stage_names_the_traced_files_in_an_input_error(monkeypatch):
     with pytest.raises(ProfileError) as err:
         forces(Params(), profiles=[EXAMPLE_PROFILES], wall="spring", figures=False)
     assert str(err.value).startswith(f"{EXAMPLE_PROFILES}: mean profile: f_A pulls")
+
+
+def test_the_forces_stage_balances_its_membrane_once(monkeypatch):
+    """One forces core: `endoforce forces` balances the membrane once, on the paper's dimple as
+    on a deep pit (its figures add the spring bed's balance, nothing else), and the any-depth
+    numbers come from that same balance."""
+    import endoforce.forces.balance as balance
+
+    calls = []
+    real = balance.solve_balance
+
+    def counted(meridian, params, **kwargs):
+        calls.append(kwargs["wall"])
+        return real(meridian, params, **kwargs)
+
+    monkeypatch.setattr(balance, "solve_balance", counted)
+    run = forces(Params(), figures=False)
+    assert calls == ["continuum"]
+    summary = run.summary()
+    assert summary["F_A_pN"] == pytest.approx(2787.41, abs=0.01)
+    assert summary["depth_nm"] == pytest.approx(Params().A, rel=1e-6)
+    assert summary["F_axial_pN"] == run.balance.F_axial_pN
+    calls.clear()
+    forces(Params(), figures=True, spring_comparison=True)
+    assert calls == ["continuum", "spring"]
