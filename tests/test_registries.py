@@ -1,6 +1,7 @@
 """The registries of endoforce.choices are the one list of each kind of choice: the dispatch
 tables, the command line's choices and the study schema's allowed values all equal them."""
 
+import numpy as np
 import pytest
 
 import endoforce.choices as choices
@@ -117,3 +118,13 @@ def test_coat_coordinates():
         assert ShapeOptions(coat=name).coat == name
     with pytest.raises(ValueError, match="coat='volume' is not one of off, arc, area"):
         ShapeOptions(coat="volume")
+
+
+def test_inversion_methods():
+    from endoforce.app.cli_options import InvertMethod
+    from endoforce.inverse import METHODS, invert
+
+    assert tuple(METHODS) == choices.INVERSION_METHODS.names
+    assert values(InvertMethod) == choices.INVERSION_METHODS.offered
+    with pytest.raises(ValueError, match="method='newton' is not one of gauss-newton, paper"):
+        invert(np.linspace(0.0, 100.0, 11), np.zeros(11), params.Params(), method="newton")

@@ -133,6 +133,14 @@ COAT_COORDINATES = Registry("along", (
     Choice("area", "membrane area A(s) from the pole, Hassinger et al. 2017 (§12.2)"),
 ))
 
+#: Methods of the growth-profile inversion (docs/model.md §8, docs/inversion.md), dispatched by
+#: ``endoforce.inverse.inversion.METHODS``.
+INVERSION_METHODS = Registry("method", (
+    Choice("gauss-newton", "bounded Levenberg-Marquardt fit with finite-element sensitivities "
+                           "(§8)"),
+    Choice("paper", "the paper's iterative correction of a tanh or LGT start profile (§8)"),
+))
+
 # Derived views under the names other modules import.
 #: The wall models of the graph balance, :func:`endoforce.forces.balance.solve_wall` (§5).
 WALL_MODELS: tuple[str, ...] = WALLS.graph

@@ -17,6 +17,7 @@ from endoforce.choices import (
     COATS,
     FORCE_DIRECTIONS,
     FORCES_WALLS,
+    INVERSION_METHODS,
     MEMBRANE_FORMS,
     PROFILE_FITS,
     WALL_MODELS,
@@ -98,7 +99,7 @@ FMSourceOpt = Annotated[FMSource, typer.Option(
          "polynomial (docs/model.md §3).")]
 # The names of endoforce.inverse.METHODS, spelled out so that --help does not import the
 # solvers (tests/test_cli.py checks that the two agree).
-InvertMethod = _choices("InvertMethod", "gauss-newton", "paper")
+InvertMethod = _choices("InvertMethod", *INVERSION_METHODS.offered)
 
 
 def growth_options_of(h_face_nm: float | None, order: int | None = None,

@@ -19,6 +19,7 @@ import numpy as np
 from endoforce.actin.options import GrowthOptions, Stop, default_stop
 from endoforce.actin.profiles import tanh_profile
 from endoforce.actin.result import GrowthResult
+from endoforce.choices import INVERSION_METHODS
 from endoforce.inverse.forward import ForwardFailure, ForwardModel, GrowthBasis
 from endoforce.inverse.gauss_newton import GaussNewtonOptions, gauss_newton_fit
 from endoforce.inverse.lgt import lgt_profile, normalise
@@ -326,8 +327,7 @@ def invert(r_nm: np.ndarray, f_target_mpa: np.ndarray, params: Params,
     -------
     InversionResult
     """
-    if method not in METHODS:
-        raise ValueError(f"method={method!r} is not one of {', '.join(METHODS)}")
+    INVERSION_METHODS.check(method, tuple(METHODS))
     t0 = time.perf_counter()
     r_nm = np.asarray(r_nm, dtype=float)
     f_target = np.asarray(f_target_mpa, dtype=float)
