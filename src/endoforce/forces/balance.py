@@ -163,7 +163,7 @@ class ForceBalance:
             "coat_along": self.coat_along,
             "membrane_form": self.membrane_form,
         }
-        if self.shape is not None and self.A_nm is not None:
+        if self.A_nm is not None:
             out.update(beta_per_nm2=self.beta_per_nm2, A_nm=self.A_nm)
         out.update(forces_status=self.status, forces_elapsed_s=self.elapsed_s)
         if self.wall is not None:
@@ -299,7 +299,8 @@ def solve_balance(meridian: Meridian, params: Params, *, wall: str = "continuum"
     membrane_form : "full" shape equation or the paper's eq. 2 ("paper"), docs/model.md §3.
     include_membrane : False leaves f_M out (the paper's spring-bed figures).
     wall_result : an already solved wall for this membrane (it is not solved again).
-    height : the graph the wall is solved under (default the meridian's upper envelope).
+    height : the graph the wall is solved under, on the meridian's radii (default the
+        meridian's upper envelope, on the forces grid).
     wall_options : options of the wall solver.
     shape : the graph w(r) the meridian was sampled from, kept in the result (figures, the
         wall's ParaView files, the Gaussian's A and beta).
@@ -312,7 +313,8 @@ def solve_balance(meridian: Meridian, params: Params, *, wall: str = "continuum"
         f_W = np.zeros_like(m.s_nm)
     else:
         if wall_result is None:
-            r_grid = m.r_nm if shape is not None else forces_grid(params.R_A)
+            # under an exact graph the wall is solved on the meridian's own radii
+            r_grid = m.r_nm if height is not None else forces_grid(params.R_A)
             wall_result = solve_envelope_wall(m, params, wall, r_grid, height, wall_options)
         f_W = wall_on_meridian(m, wall_result)
     state = solve_membrane(m, params, f_W, coat=coat, direction=direction, along=coat_along,
@@ -399,12 +401,10 @@ def compute_forces(params: Params, *, shape: Any = None, wall: str = "continuum"
     grid = forces_grid(params.R_A) if r_nm is None else np.asarray(r_nm, dtype=float)
     meridian = Meridian.from_graph(membrane_shape if membrane_shape is not None else shape,
                                    grid)
-    wall_result = None if wall == "none" else solve_wall(wall, shape, params, grid,
-                                                         wall_options)
     result = solve_balance(meridian, params, wall=wall, coat=coat if include_coat else "none",
                            direction=direction, coat_along=coat_along,
                            membrane_form=membrane_form, include_membrane=include_membrane,
-                           wall_result=wall_result, shape=shape)
+                           height=shape, wall_options=wall_options, shape=shape)
     if require_width and np.isnan(result.R_W_nm):
         first_pull_to_push_crossing(grid, result.state.f_A_z_mpa)  # raises, naming the cause
     return result

@@ -271,12 +271,10 @@ def required_force(params: Params | None = None, *,
 
 def _graph_balance(params: Params, shape: Any, membrane_shape: Any, model: dict[str, Any],
                    require_width: bool) -> ForceBalance:
-    """:func:`endoforce.forces.balance.compute_forces` with the stage's model options."""
+    """:func:`endoforce.forces.balance.compute_forces` with the stage's model options (named
+    as :func:`~endoforce.forces.balance.solve_balance` names them, as compute_forces does)."""
     return compute_forces(params, shape=shape, membrane_shape=membrane_shape,
-                          wall=model["wall"], coat=model["coat"], direction=model["direction"],
-                          coat_along=model["coat_along"], membrane_form=model["membrane_form"],
-                          include_membrane=model["include_membrane"],
-                          wall_options=model["wall_options"], require_width=require_width)
+                          require_width=require_width, **model)
 
 
 def _meridian_forces(params: Params, profiles: Sequence[Any], selection: str | None,
