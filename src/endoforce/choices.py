@@ -89,6 +89,8 @@ class Registry:
 WALLS = Registry("wall", (
     Choice("continuum", "two-layer elastic contact by finite elements (docs/model.md §5)"),
     Choice("spring", "spring bed of stiffness E_W / h_W (docs/model.md §5)"),
+    Choice("rigid", "a rigid plane: where the membrane lies on it, the wall takes the whole "
+                    "normal balance, f_A = 0 there (docs/model.md §12.6)", graph=False),
     Choice("none", "no wall, f_W = 0: wall-free cells (docs/model.md §12.6)", graph=False),
 ))
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -37,6 +37,7 @@ from endoforce.forces.meridian.coat_limit import CoatModel, resolve_coat
 from endoforce.forces.meridian.geometry import Meridian
 from endoforce.forces.meridian.mechanics import MembraneState, solve_membrane
 from endoforce.forces.wall.base import WallResult
+from endoforce.forces.wall.rigid import rigid_wall
 from endoforce.params import Params
 from endoforce.results import Status
 
@@ -48,6 +49,8 @@ __all__ = ["RESULTANT_COAT_FRACTION", "RESULTANT_WINDOW", "WALL_MODELS", "WALL_S
 #: Default spacing of the forces grid, nm. R_W is interpolated between grid points, and the
 #: profile varies on ~20 nm, so 0.1 nm resolves every force to well below 1e-3 relative.
 GRID_STEP_NM = 0.1
+#: Fixed-point steps of the rigid wall with the axial force (its tension depends on f_W).
+RIGID_AXIAL_STEPS = 4
 def forces_grid(R_A_nm: float, step_nm: float = GRID_STEP_NM,
                 min_intervals: int = 10) -> np.ndarray:
     """Uniform radial grid 0 .. R_A (inclusive), steps of about ``step_nm``."""
@@ -222,7 +225,8 @@ def solve_balance(meridian: Meridian, params: Params, *, wall: str = "continuum"
     ----------
     meridian : the membrane, from the pole.
     params : model parameters (P0, sigma, kappa_B, the coat, the wall's).
-    wall : "continuum", "spring" or "none".
+    wall : "continuum", "spring", "rigid" (the membrane on the wall plane takes its whole
+        normal balance from the wall, docs/model.md §12.6) or "none".
     coat : "auto" (the flat coat where its limit holds on this meridian, else the full coat:
         docs/model.md §4), "flat" (the paper's f_CGP; warns where its limit does not hold),
         "full" (the coat's rigidity in the shape equation) or "none"; or a coat model already
@@ -241,17 +245,21 @@ def solve_balance(meridian: Meridian, params: Params, *, wall: str = "continuum"
     t0 = time.perf_counter()
     WALLS.check(wall)
     m = meridian
+    coat_model = coat if isinstance(coat, CoatModel) else resolve_coat(
+        coat, m, params, coat_along, membrane=include_membrane)
     if wall == "none":
         wall_result = None
         f_W = np.zeros_like(m.s_nm)
+    elif wall == "rigid":
+        wall_result = _rigid_wall(m, params, coat_model.model, direction, coat_along,
+                                  membrane_form, include_membrane)
+        f_W = wall_result.f_W_mpa
     else:
         if wall_result is None:
             # under an exact graph the wall is solved on the meridian's own radii
             r_grid = m.r_nm if height is not None else forces_grid(params.R_A)
             wall_result = solve_envelope_wall(m, params, wall, r_grid, height, wall_options)
         f_W = wall_on_meridian(m, wall_result)
-    coat_model = coat if isinstance(coat, CoatModel) else resolve_coat(
-        coat, m, params, coat_along, membrane=include_membrane)
     state = solve_membrane(m, params, f_W, coat=coat_model.model, direction=direction,
                            along=coat_along, form=membrane_form, membrane=include_membrane)
     # int f_A . e_z dA: on a graph over the projected disk, 2 pi r dr, with (f_A . e_z) ds =
@@ -265,6 +273,9 @@ def solve_balance(meridian: Meridian, params: Params, *, wall: str = "continuum"
     else:
         x, f = m.r_nm, state.f_A_z_mpa / np.cos(m.psi)
     nums = balance_numbers(x, m.r_nm, f)
+    if wall == "rigid" and np.isnan(nums.x_W) and nums.F_A_pN > 0:
+        # f_A = 0 on the wall by construction: a pull that never turns to a push ends there
+        nums = replace(nums, x_W=float(x[np.argmax(wall_result.on_wall)]))
     pull = -state.f_A_n_mpa if direction == "normal" else -state.f_A_z_mpa
     F_res, F_res_reason = resultant_estimate(m, state, f_W, params.P0)
     return ForceBalance(
@@ -278,6 +289,20 @@ def solve_balance(meridian: Meridian, params: Params, *, wall: str = "continuum"
         peak_pull_mpa=float(np.max(pull)), depth_nm=m.depth_nm,
         neck_radius_nm=m.neck_radius_nm, shape=shape, elapsed_s=time.perf_counter() - t0,
         coat_model=coat_model, F_axial_res_reason=F_res_reason)
+
+
+def _rigid_wall(m: Meridian, params: Params, coat: str, direction: str, along: str,
+                form: str, membrane: bool) -> WallResult:
+    """The rigid wall on ``m`` (docs/model.md §12.6): the wall pressure on the contact is the
+    normal actin force of the balance without a wall there. With the axial force the tension
+    depends on f_W (§12.4), so the contact's f_A is driven to zero by a few fixed-point steps."""
+    f_W = np.zeros_like(m.s_nm)
+    for _ in range(1 if direction == "normal" else RIGID_AXIAL_STEPS):
+        st = solve_membrane(m, params, f_W, coat=coat, direction=direction, along=along,
+                            form=form, membrane=membrane)
+        result = rigid_wall(m, st.f_A_n_mpa + f_W, params.P0)
+        f_W = result.f_W_mpa
+    return result
 
 
 def _convert(value: float, x: np.ndarray, to: np.ndarray) -> float:

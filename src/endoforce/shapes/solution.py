@@ -127,6 +127,24 @@ def base_pull_pN(sol: ShapeSolution) -> float:
     return float(axial_resultant(sol)[-1] + pb.P0 * np.pi * r * r)
 
 
+def with_flat_part(sol: ShapeSolution, spacing_nm: float = 0.5) -> Meridian:
+    """The whole membrane of a solution: with base ``contact`` the free part and then the
+    membrane lying flat on the wall from the contact radius to R_b (psi = 0, z = 0, every
+    derivative 0), as a tomogram would trace it; the meridian itself for the other bases."""
+    m = sol.meridian
+    if m is None:
+        raise ValueError("with_flat_part: the solve failed, there is no shape")
+    if sol.flat is None:
+        return m
+    r_c, R_b = float(m.r_nm[-1]), float(sol.problem.R_far_nm)
+    n = max(int(np.ceil((R_b - r_c) / spacing_nm)), 2)
+    ds = np.linspace(0.0, R_b - r_c, n + 1)[1:]
+    zero = np.zeros_like(ds)
+    return Meridian(np.r_[m.s_nm, m.s_nm[-1] + ds], np.r_[m.r_nm, r_c + ds],
+                    np.r_[m.z_nm, zero + m.z_nm[-1]], np.r_[m.psi, zero],
+                    np.r_[m.psi_s, zero], np.r_[m.psi_ss, zero], np.r_[m.psi_sss, zero])
+
+
 def _failed(pb, control, value, msg, elapsed, s_nodes=None, state=None, F=np.nan
             ) -> ShapeSolution:
     """A failed solve: no shape; the last iterate's mesh and state when there is one."""
