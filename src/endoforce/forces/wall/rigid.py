@@ -32,8 +32,8 @@ RIGID_MAX_SLOPE = 0.05
 @dataclass(frozen=True)
 class RigidWallResult(WallResult):
     """A :class:`WallResult` on the meridian's own points (``r_nm``; 0 off the contact), with
-    the points on the wall (``on_wall``), the contact's extent and the largest pull the wall would have to exert (should be <= 0:
-    a non-adhesive wall only pushes)."""
+    the points on the wall (``on_wall``), the contact's extent and the largest pull the wall
+    would have to exert (should be <= 0: a non-adhesive wall only pushes)."""
 
     on_wall: np.ndarray | None = None
     contact_radius_nm: float = float("nan")

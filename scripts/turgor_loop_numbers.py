@@ -1,0 +1,84 @@
+"""Regenerate the closed loop under turgor that docs/anydepth.md quotes (block
+``closed_loop_turgor``), from the code, never typed by hand.
+
+Forward shapes at yeast turgor on the wall (endoforce.app.turgor_loop) -> tracings with the flat
+membrane on the wall -> the forces stage with the rigid wall (docs/model.md §12.6) -> the pull
+F_A against the imposed one: 4 clean contours; 12 contours with 0.5 nm noise (seed 1, with a
+bootstrap band); and the spread over NOISE_SEEDS noise seeds (about 2 minutes on 2 cores).
+
+Usage::
+
+    .venv/bin/python scripts/turgor_loop_numbers.py            # rewrite the block
+    .venv/bin/python scripts/turgor_loop_numbers.py --check    # exit 1 if the page is stale
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+PAGE = REPO / "docs" / "anydepth.md"
+#: Noise seeds of the spread, and bootstrap draws of seed 1's band.
+NOISE_SEEDS = range(10)
+N_BANDS = 20
+
+
+def rows() -> list[dict[str, Any]]:
+    from endoforce.app.turgor_loop import CLEAN, NOISY, forward_shapes, imposed_pull_pN, recover
+
+    out = []
+    for (membrane, _), sol in forward_shapes().items():
+        true = imposed_pull_pN(sol)
+        clean = recover(sol, membrane, *CLEAN).balance
+        noisy = recover(sol, membrane, *NOISY, seed=1, bands=N_BANDS)
+        errs = np.array([recover(sol, membrane, *NOISY, seed=s).balance.F_A_pN / true - 1
+                         for s in NOISE_SEEDS])
+        out.append({"membrane": membrane, "depth": sol.depth_nm, "r_c": sol.contact_radius_nm,
+                    "neck": sol.neck_radius_nm, "F": true, "clean": clean.F_A_pN,
+                    "clean_r_c": clean.wall.contact_radius_nm, "noisy": noisy.balance.F_A_pN,
+                    "band": noisy.bands.bands["F_A_band_pN"], "errs": errs})
+    return out
+
+
+def render(rows: list[dict[str, Any]]) -> str:
+    def pc(v: float) -> str:
+        return f"{100 * v:+.1f} %"
+
+    lines = ["| membrane | depth nm | contact radius nm (traced) | neck nm | imposed pull pN | "
+             "clean: F_A | noisy (seed 1): F_A, 5-95 % band | band holds it | "
+             f"over {len(NOISE_SEEDS)} seeds: median error, range | within 10 % |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lo, hi = r["band"]
+        e = r["errs"]
+        neck = "—" if r["neck"] is None else f"{r['neck']:.1f}"
+        lines.append(
+            f"| {r['membrane']} | {r['depth']:.1f} | {r['r_c']:.1f} ({r['clean_r_c']:.1f}) | "
+            f"{neck} | {r['F']:.1f} | {r['clean']:.1f} ({pc(r['clean'] / r['F'] - 1)}) | "
+            f"{r['noisy']:.1f} ({pc(r['noisy'] / r['F'] - 1)}), [{lo:.0f}, {hi:.0f}] | "
+            f"{'yes' if lo <= r['F'] <= hi else 'no'} | {pc(float(np.median(e)))}, "
+            f"{pc(float(e.min()))} to {pc(float(e.max()))} | "
+            f"{int(np.sum(np.abs(e) <= 0.10))} of {e.size} |")
+    n_in = sum(int(np.sum(np.abs(r["errs"]) <= 0.10)) for r in rows)
+    n_all = sum(r["errs"].size for r in rows)
+    lines += ["", f"Over all shapes and seeds the noisy F_A is within 10 % of the imposed pull "
+              f"in {n_in} of {n_all} tracings."]
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    from endoforce.app.docnumbers import update_page
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--check", action="store_true", help="exit 1 if the page is stale")
+    args = ap.parse_args(argv)
+    return update_page(PAGE, {"closed_loop_turgor": render(rows())}, check=args.check,
+                       label="docs/anydepth.md")
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
