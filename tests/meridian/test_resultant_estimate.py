@@ -53,9 +53,11 @@ def test_the_coat_edge_in_the_window_leaves_it_undefined_until_the_meridian_is_l
     estimate is the total, F_axial, to 1e-3 pN (measured -2.06 pN: the flat coat's own axial
     force, docs/model.md §4)."""
     p = Params(P0=0.0)
-    short = solve_balance(dimple(p), p, wall="none")
+    # the paper's flat coat, asked for (without turgor "auto" takes the full coat here: the
+    # flat coat's pull differs from it by more than 5 %)
+    short = solve_balance(dimple(p), p, wall="none", coat="flat")
     assert np.isnan(short.F_axial_res_pN) and "the coat's edge" in short.F_axial_res_reason
-    long = solve_balance(dimple(p.replace(R_A=300.0)), p, wall="none")
+    long = solve_balance(dimple(p.replace(R_A=300.0)), p, wall="none", coat="flat")
     assert long.F_axial_res_reason is None
     assert long.F_axial_res_pN == pytest.approx(long.F_axial_pN, abs=1e-3)
     assert long.F_axial_res_pN == pytest.approx(-long.coat_model.flat_axial_pN, abs=0.05)

@@ -104,3 +104,24 @@ def test_a_membrane_that_never_reaches_the_wall_plane_is_refused():
     m = Meridian(s, s.copy(), zero - 5.0, zero, zero, zero, zero, far_field_z_nm=0.0)
     with pytest.raises(ValueError, match="no point of the membrane lies on the wall plane"):
         solve_balance(m, Params(kappa_CGP=0.0), wall="rigid", coat="none")
+
+
+def test_auto_takes_the_full_coat_where_the_flat_coats_pull_differs_from_it():
+    """A coated pit 10 nm deep at yeast turgor: the coat's edge lies on the flat membrane on the
+    wall, so the slope under the flat coat's force is small (measured 0.001 <= 0.05), yet the
+    flat coat's pull is far from the full coat's (measured 1021 against 681 pN, the forward
+    truth). "auto" takes the full coat on a traced meridian and says why (docs/model.md §4)."""
+    pb = ForwardProblem(kappa_B=PARAMS.kappa_B, lambda_far=PARAMS.sigma, P0=PARAMS.P0,
+                        coat=Coat.from_params(PARAMS, along="area"),
+                        load=ActinLoad(area_nm2=300.0, profile="tanh", width_nm2=100.0,
+                                       direction="normal"),
+                        base="contact", R_far_nm=150.0)
+    sol = solve_depth(pb, 10.0)
+    m = with_flat_part(sol)
+    auto = solve_balance(m, PARAMS, wall="rigid", coat="auto", coat_along="area")
+    flat = solve_balance(m, PARAMS, wall="rigid", coat="flat", coat_along="area")
+    full = solve_balance(m, PARAMS, wall="rigid", coat="full", coat_along="area")
+    assert auto.coat_model.slope < 0.05 and auto.coat == "full"
+    assert "differs from the full coat's" in auto.coat_model.reason
+    assert auto.F_A_pN == full.F_A_pN
+    assert flat.F_A_pN > 1.3 * full.F_A_pN

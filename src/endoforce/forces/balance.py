@@ -33,7 +33,7 @@ from endoforce.forces.headline import (
     pull_to_push_crossing,
     resultant_estimate,
 )
-from endoforce.forces.meridian.coat_limit import CoatModel, resolve_coat
+from endoforce.forces.meridian.coat_limit import FLAT_COAT_MAX_SLOPE, CoatModel, resolve_coat
 from endoforce.forces.meridian.geometry import Meridian
 from endoforce.forces.meridian.mechanics import MembraneState, solve_membrane
 from endoforce.forces.wall.base import WallResult
@@ -51,6 +51,9 @@ __all__ = ["RESULTANT_COAT_FRACTION", "RESULTANT_WINDOW", "WALL_MODELS", "WALL_S
 GRID_STEP_NM = 0.1
 #: Fixed-point steps of the rigid wall with the axial force (its tension depends on f_W).
 RIGID_AXIAL_STEPS = 4
+#: ``coat="auto"`` keeps the flat coat where its slope limit holds only if its pull F_A is
+#: within this of the full coat's on the same membrane (docs/model.md §4, "Choices").
+FLAT_COAT_MAX_PULL_CHANGE = 0.05
 def forces_grid(R_A_nm: float, step_nm: float = GRID_STEP_NM,
                 min_intervals: int = 10) -> np.ndarray:
     """Uniform radial grid 0 .. R_A (inclusive), steps of about ``step_nm``."""
@@ -247,35 +250,27 @@ def solve_balance(meridian: Meridian, params: Params, *, wall: str = "continuum"
     m = meridian
     coat_model = coat if isinstance(coat, CoatModel) else resolve_coat(
         coat, m, params, coat_along, membrane=include_membrane)
-    if wall == "none":
-        wall_result = None
-        f_W = np.zeros_like(m.s_nm)
-    elif wall == "rigid":
-        wall_result = _rigid_wall(m, params, coat_model.model, direction, coat_along,
-                                  membrane_form, include_membrane)
-        f_W = wall_result.f_W_mpa
-    else:
-        if wall_result is None:
-            # under an exact graph the wall is solved on the meridian's own radii
-            r_grid = m.r_nm if height is not None else forces_grid(params.R_A)
-            wall_result = solve_envelope_wall(m, params, wall, r_grid, height, wall_options)
-        f_W = wall_on_meridian(m, wall_result)
-    state = solve_membrane(m, params, f_W, coat=coat_model.model, direction=direction,
-                           along=coat_along, form=membrane_form, membrane=include_membrane)
-    # int f_A . e_z dA: on a graph over the projected disk, 2 pi r dr, with (f_A . e_z) ds =
-    # (f_A . e_z / cos psi) dr, which is f_A . n dr for the normal force (the paper's eq. 1
-    # quadrature); on any other meridian along s, 2 pi r ds.
-    graph = m.is_graph()
-    if not graph:
-        x, f = m.s_nm, state.f_A_z_mpa
-    elif direction == "normal":
-        x, f = m.r_nm, state.f_A_n_mpa
-    else:
-        x, f = m.r_nm, state.f_A_z_mpa / np.cos(m.psi)
-    nums = balance_numbers(x, m.r_nm, f)
-    if wall == "rigid" and np.isnan(nums.x_W) and nums.F_A_pN > 0:
-        # f_A = 0 on the wall by construction: a pull that never turns to a push ends there
-        nums = replace(nums, x_W=float(x[np.argmax(wall_result.on_wall)]))
+    if wall not in ("none", "rigid") and wall_result is None:
+        # under an exact graph the wall is solved on the meridian's own radii
+        r_grid = m.r_nm if height is not None else forces_grid(params.R_A)
+        wall_result = solve_envelope_wall(m, params, wall, r_grid, height, wall_options)
+    model = dict(direction=direction, along=coat_along, form=membrane_form,
+                 membrane=include_membrane)
+    wall_result, f_W, state, x, nums = _balanced(m, params, wall, wall_result,
+                                                 coat_model.model, **model)
+    if (coat == "auto" and coat_model.model == "flat" and include_membrane and shape is None
+            and membrane_form == "full"):
+        # on a traced meridian (not the paper's graph w(r)) the flat coat's limit must hold
+        # in the pull too (docs/model.md §4, "Choices")
+        full = _balanced(m, params, wall, wall_result, "full", **model)
+        change = _relative_change(nums.F_A_pN, full[4].F_A_pN)
+        if change > FLAT_COAT_MAX_PULL_CHANGE:
+            wall_result, f_W, state, x, nums = full
+            coat_model = replace(coat_model, model="full", reason=(
+                f"full coat (auto): the slope under the coat's force is small "
+                f"({coat_model.slope:.3g} <= {FLAT_COAT_MAX_SLOPE:g}), but the flat coat's "
+                f"pull F_A differs from the full coat's by {100 * change:.0f} % > "
+                f"{100 * FLAT_COAT_MAX_PULL_CHANGE:.0f} % (docs/model.md §4)"))
     pull = -state.f_A_n_mpa if direction == "normal" else -state.f_A_z_mpa
     F_res, F_res_reason = resultant_estimate(m, state, f_W, params.P0)
     return ForceBalance(
@@ -289,6 +284,39 @@ def solve_balance(meridian: Meridian, params: Params, *, wall: str = "continuum"
         peak_pull_mpa=float(np.max(pull)), depth_nm=m.depth_nm,
         neck_radius_nm=m.neck_radius_nm, shape=shape, elapsed_s=time.perf_counter() - t0,
         coat_model=coat_model, F_axial_res_reason=F_res_reason)
+
+
+def _relative_change(a: float, b: float) -> float:
+    return abs(a - b) / max(abs(b), 1e-300) if np.isfinite(a) and np.isfinite(b) else np.inf
+
+
+def _balanced(m: Meridian, params: Params, wall: str, wall_result: WallResult | None,
+              coat: str, *, direction: str, along: str, form: str, membrane: bool) -> tuple:
+    """(wall, f_W, membrane state, x, headline numbers) of one coat model on ``m``; the
+    continuum or spring wall is given solved (it depends on the shape only)."""
+    if wall == "none":
+        wall_result, f_W = None, np.zeros_like(m.s_nm)
+    elif wall == "rigid":
+        wall_result = _rigid_wall(m, params, coat, direction, along, form, membrane)
+        f_W = wall_result.f_W_mpa
+    else:
+        f_W = wall_on_meridian(m, wall_result)
+    state = solve_membrane(m, params, f_W, coat=coat, direction=direction, along=along,
+                           form=form, membrane=membrane)
+    # int f_A . e_z dA: on a graph over the projected disk, 2 pi r dr, with (f_A . e_z) ds =
+    # (f_A . e_z / cos psi) dr, which is f_A . n dr for the normal force (the paper's eq. 1
+    # quadrature); on any other meridian along s, 2 pi r ds.
+    if not m.is_graph():
+        x, f = m.s_nm, state.f_A_z_mpa
+    elif direction == "normal":
+        x, f = m.r_nm, state.f_A_n_mpa
+    else:
+        x, f = m.r_nm, state.f_A_z_mpa / np.cos(m.psi)
+    nums = balance_numbers(x, m.r_nm, f)
+    if wall == "rigid" and np.isnan(nums.x_W) and nums.F_A_pN > 0:
+        # f_A = 0 on the wall by construction: a pull that never turns to a push ends there
+        nums = replace(nums, x_W=float(x[np.argmax(wall_result.on_wall)]))
+    return wall_result, f_W, state, x, nums
 
 
 def _rigid_wall(m: Meridian, params: Params, coat: str, direction: str, along: str,

@@ -173,7 +173,8 @@ FORCES = Stage("forces", (
     ("F_axial_res_pN", "pN"), ("halves_used", "1"), ("profile_fit_rms_nm", "nm"),
     ("asymmetry_nm", "nm"), ("scatter_nm", "nm"), ("tip_dip_nm", "nm"),
     ("profile_fit_smoothing_nm2", "nm^2"), ("profile_s_end_nm", "nm"), ("coat_slope", "1"),
-    ("flat_coat_axial_pN", "pN"),
+    ("flat_coat_axial_pN", "pN"), ("wall_contact_radius_nm", "nm"), ("wall_force_pN", "pN"),
+    ("wall_max_pull_mpa", "MPa"),
 ), _check_forces)
 #: One forward growth simulation from the paper's tanh profile (docs/model.md §7).
 GROWTH = Stage("growth", (
