@@ -24,6 +24,7 @@ import numpy as np
 from endoforce.actin.budget import growth_depth_factor
 from endoforce.actin.discretisation import Discretisation
 from endoforce.actin.factor import TangentFactor
+from endoforce.actin.frame import LowRankTangent, MembraneFrame, profile_derivative
 from endoforce.actin.options import GrowthOptions
 from endoforce.actin.result import GrowthField
 from endoforce.params import Params
@@ -66,10 +67,15 @@ class GrowthBody:
     (the last assembled residual), ``free`` (bool mask of free dofs), ``ndof``,
     ``residual_scale`` (Newton's tolerance unit), ``face_length_nm`` and ``R_ip``, ``Z_ip``
     (reference coordinates of the integration points), ``key`` (what a state belongs to).
+
+    With a ``frame`` (``actin.frame``; ``options.growth_frame = "membrane"``) the growth is
+    q = q0 + tau (dq + Q(x(u))) (:meth:`set_membrane_growth`): refreshed from u before every
+    assembly, and the tangent solves include its derivative, ``q_slope`` = tau dQ/dx at the
+    points (None in the material frame: there q is an array the caller sets).
     """
 
     def __init__(self, params: Params, options: GrowthOptions, disc: Discretisation,
-                 assembler: Assembler) -> None:
+                 assembler: Assembler, frame: MembraneFrame | None = None) -> None:
         self.params = params
         self.options = options
         self.disc = disc
@@ -81,6 +87,10 @@ class GrowthBody:
         self.u_np = np.zeros(disc.ndof)
         self.q_np = np.zeros(len(disc.R_ip))
         self.residual = np.zeros(disc.ndof)
+        self.frame = frame
+        self.q_slope: np.ndarray | None = None
+        self._membrane: tuple[np.ndarray, np.ndarray, float, Profile, Profile] | None = None
+        self._low_rank: LowRankTangent | None = None
         self._tangent: np.ndarray | None = None
         self._inv: TangentFactor | None = None
         self._factored_at: tuple[np.ndarray, np.ndarray] | None = None
@@ -97,27 +107,57 @@ class GrowthBody:
         unless ``options.threads == 1``)."""
         return self.assembler.threads()
 
-    def eval_profile(self, fn: Profile, name: str) -> np.ndarray:
-        """fn(R) at the integration points, checked finite."""
-        vals = np.asarray(fn(self.R_ip), dtype=float)
+    def eval_profile(self, fn: Profile, name: str, at: np.ndarray | None = None) -> np.ndarray:
+        """fn(R) at the integration points (or fn(at), one value per point), checked finite."""
+        where = self.R_ip if at is None else at
+        vals = np.asarray(fn(where), dtype=float)
         if vals.shape != self.R_ip.shape:
             vals = np.broadcast_to(vals, self.R_ip.shape).astype(float)
         if not np.all(np.isfinite(vals)):
             raise ValueError(f"{name}(R) is not finite on 0 <= R <= {self.face_length_nm} nm")
         return vals
 
-    def load(self, u: np.ndarray, q: np.ndarray) -> None:
-        """Set the working state (u dofs, q at the integration points)."""
+    def load(self, u: np.ndarray, q: np.ndarray, q_slope: np.ndarray | None = None) -> None:
+        """Set the working state (u dofs, q at the integration points; in the membrane frame
+        also dq/dx there, ``q_slope``): q stays fixed until the next growth is set."""
         self.u_np[:] = u
         self.q_np[:] = q
+        self._membrane = None
+        self.q_slope = None if q_slope is None else np.array(q_slope, dtype=float)
+
+    def set_membrane_growth(self, q0: np.ndarray, dq: np.ndarray, tau: float,
+                            fn: Profile) -> None:
+        """Membrane frame: q = q0 + tau (dq + fn(x)), x = R + u_r(R, 0) at the current u
+        (docs/model.md §7 "Frames"); kept in step with u by every assembly."""
+        if self.frame is None:
+            raise ValueError("membrane growth needs a body with a membrane frame")
+        self._membrane = (q0, dq, float(tau), fn, profile_derivative(fn))
+        self._sync_growth()
+
+    def _sync_growth(self) -> None:
+        """q and q_slope at the current u (membrane frame only)."""
+        if self._membrane is None:
+            return
+        q0, dq, tau, fn, dfn = self._membrane
+        x = self.frame.positions(self.u_np)
+        self.q_np[:] = q0 + tau * (dq + self.eval_profile(fn, "q", x))
+        self.q_slope = tau * self.eval_profile(dfn, "dq/dx", x)
+
+    def membrane_rate(self, dq: np.ndarray) -> np.ndarray:
+        """dq/dtau at fixed u: dq, plus Q(x) in the membrane frame."""
+        if self._membrane is None:
+            return dq
+        return dq + self.eval_profile(self._membrane[3], "q", self.frame.positions(self.u_np))
 
     # ------------------------------------------------------------------ assembly
     def energy(self) -> float:
         """Total stored energy of the current state (2 pi R weighted)."""
+        self._sync_growth()
         return self.assembler.energy(self.u_np, self.q_np)
 
     def assemble_residual(self) -> np.ndarray:
         """Assemble the residual at the current state; returns it (:attr:`residual`)."""
+        self._sync_growth()
         self.residual = self.assembler.residual_vector(self.u_np, self.q_np)
         return self.residual
 
@@ -130,13 +170,29 @@ class GrowthBody:
     def factorise(self) -> bool:
         """Assemble and factorise the tangent; False if it is singular."""
         self._factored_at = self._newton_end = None
+        self._low_rank = None
+        self._sync_growth()
         self._tangent = self.assembler.tangent_values(self.u_np, self.q_np)
         if self._inv is None:
             self._inv = TangentFactor(self.disc.storage, self.free)
         if not self._inv.factorise(self._tangent):
             return False
+        if self.q_slope is not None:  # membrane frame: K + (dr/dq) diag(dq/dx) S (actin.frame)
+            C = self.frame.coupling(self.dresidual_matrix(), self.q_slope)
+            self._low_rank = LowRankTangent(self._inv.solve, C, self.frame.cols)
+            if not self._low_rank.ok:
+                return False
         self._factored_at = self._state()
         return True
+
+    def growth_coupling(self, du: np.ndarray) -> np.ndarray | float:
+        """(dr/dq)(dq/du) du: the residual's change through the membrane-frame growth, (ndof,)
+        or (ndof, k); 0 in the material frame."""
+        if self.q_slope is None:
+            return 0.0
+        dx = self.frame.S @ du
+        slope = self.q_slope if np.ndim(du) == 1 else self.q_slope[:, None]
+        return np.asarray(self.dresidual_matrix() @ (slope * dx))
 
     def _state(self) -> tuple[np.ndarray, np.ndarray]:
         """A copy of the current (u, q), to recognise this state later (:meth:`_is_current`)."""
@@ -168,18 +224,22 @@ class GrowthBody:
 
     def solve_tangent(self, rhs: np.ndarray) -> np.ndarray:
         """K^-1 rhs on the free dofs (zero on the others) with the last factorisation; rhs
-        (ndof,) or the columns of (ndof, k)."""
+        (ndof,) or the columns of (ndof, k). In the membrane frame K is the full tangent,
+        growth coupling included (Woodbury, ``actin.frame``)."""
+        if self._low_rank is not None:
+            return self._low_rank.solve(rhs)
         return self._inv.solve(rhs)
 
     def tangent_rate(self, dq: np.ndarray, refactor: bool = True) -> np.ndarray | None:
         """du/dtau = -K^-1 dr/dq dq, or None. ``refactor=False`` reuses the last factorisation
         (Newton's, one iterate before convergence: accurate enough for a predictor); so does
         ``refactor=True`` where Newton has just converged here (:meth:`factorised_near_here`)."""
+        self._sync_growth()
         if (refactor or self._inv is None) and not (self.factorised_near_here()
                                                      or self.ensure_factorised()):
             return None
-        rhs = self.assembler.dresidual_vector(self.u_np, self.q_np, dq)
-        out = -self._inv.solve(rhs)
+        rhs = self.assembler.dresidual_vector(self.u_np, self.q_np, self.membrane_rate(dq))
+        out = -self.solve_tangent(rhs)
         return out if np.all(np.isfinite(out)) else None
 
     def dresidual_matrix(self) -> Any:

@@ -1,6 +1,7 @@
 """Load stepping of a growth run (docs/model.md §7, 11; docs/growth.md "Numerics").
 
-The growth field follows the path q(tau) = q0 + tau dq. :func:`march` takes adaptive steps in
+The growth field follows the path q(tau) = q0 + tau dq (in the membrane frame q0 + tau (dq +
+Q(x(u))), ``actin.frame``). :func:`march` takes adaptive steps in
 tau (grow on easy convergence, cut on failure; a singular tangent, a non-finite energy or a folded
 face count as failure) with a tangent or secant predictor, until the :class:`Stop` rule is met;
 a peak-pull or peak-strain target is then hit by Illinois regula falsi on tau (:func:`_refine`).
@@ -10,6 +11,7 @@ Kept apart from the body: the body solves one state, this module decides which s
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -29,7 +31,8 @@ if TYPE_CHECKING:
 class GrowthPath:
     """q(tau) = q0 + tau dq at the integration points (q0, dq); on the output grid (reference
     R = r_grid) from q0_r at tau = 0 to q1_r at tau = 1; u0: the displacement dofs at tau = 0
-    (None: undeformed)."""
+    (None: undeformed). ``q_fn``: in the membrane frame, Q of the membrane position x, and then
+    q(tau) = q0 + tau (dq + Q(x(u))) and r_grid is x (docs/model.md §7 "Frames")."""
 
     q0: np.ndarray
     dq: np.ndarray
@@ -42,6 +45,7 @@ class GrowthPath:
     first_step: float | None = None
     #: give up when a cut step falls below this (tau units) as well as below options.dt_min
     min_step: float | None = None
+    q_fn: Callable[[np.ndarray], np.ndarray] | None = None
 
     def q_on_grid(self, tau: float) -> np.ndarray:
         """q on r_grid at tau; exactly q1_r at the end of the path."""
@@ -63,8 +67,8 @@ class _Run:
 
     def attempt(self, tau: float, guess: np.ndarray) -> int | None:
         """Newton at q(tau) from ``guess``; its iterations, or None on failure."""
-        self.body.q_np[:] = self.path.q0 + tau * self.path.dq
         self.body.u_np[:] = guess
+        set_growth(self.body, self.path, tau)
         res = newton(self.body, self.body.options)
         self.history.append(res.residual_norms)
         return res.iterations if res.success else None
@@ -85,6 +89,14 @@ class _Bracket:
     u: np.ndarray
 
 
+def set_growth(body: GrowthBody, path: GrowthPath, tau: float) -> None:
+    """Put the body's growth at tau of ``path`` (for its current u in the membrane frame)."""
+    if path.q_fn is None:
+        body.q_np[:] = path.q0 + tau * path.dq
+    else:
+        body.set_membrane_growth(path.q0, path.dq, tau, path.q_fn)
+
+
 def state_result(body: GrowthBody, recovery: FaceRecovery, path: GrowthPath, tau: float, *,
                  steps: int = 0, iterations: int = 0, failed: int = 0,
                  history: list[tuple[float, ...]] | tuple = (), elapsed_s: float = 0.0,
@@ -103,7 +115,9 @@ def state_result(body: GrowthBody, recovery: FaceRecovery, path: GrowthPath, tau
         body_volume_nm3=d.body_volume_nm3, added_volume_nm3=d.added_volume_nm3,
         deformed_added_volume_nm3=d.deformed_added_volume_nm3,
         newton_history=tuple(tuple(h) for h in history),
-        state=GrowthState(body.u_np.copy(), body.q_np.copy(), body.key))
+        growth_frame=body.options.growth_frame,
+        state=GrowthState(body.u_np.copy(), body.q_np.copy(), body.key,
+                          None if body.q_slope is None else body.q_slope.copy()))
 
 
 def _measure(res: GrowthResult, kind: str) -> float:
@@ -123,12 +137,16 @@ def march(body: GrowthBody, recovery: FaceRecovery, path: GrowthPath, stop: Stop
     o = body.options
     run = _Run(body, recovery, path, time.perf_counter())
     q0, dq = path.q0, path.dq
-    scale = float(np.max(np.abs(dq)))
+    scale = float(np.max(np.abs(dq if path.q_fn is None
+                                else dq + body.eval_profile(path.q_fn, "q"))))
     if scale == 0.0:  # nothing to grow: one step to the end
         scale = o.dt_initial / max(stop.t or 1.0, 1e-12)
     uvec, qvec = body.u_np, body.q_np
     uvec[:] = 0.0 if path.u0 is None else path.u0
-    qvec[:] = q0
+    if path.q_fn is None:
+        qvec[:] = q0
+    else:
+        set_growth(body, path, 0.0)
     tau_end = stop.t if stop.t is not None else o.t_max
     targets = [(k, v) for k, v in (("peak", stop.peak_pull_mpa),
                                    ("strain", stop.peak_strain)) if v is not None]
@@ -148,8 +166,8 @@ def march(body: GrowthBody, recovery: FaceRecovery, path: GrowthPath, stop: Stop
                     f"no convergence within max_steps={o.max_steps} (t={tau:.4g})", last)
             tau_new = min(tau + dtau, tau_end)
             if rate is None:
-                qvec[:] = q0 + tau * dq
                 uvec[:] = u_cur
+                set_growth(body, path, tau)
                 rate = body.tangent_rate(dq)
             guess = u_cur if rate is None else u_cur + (tau_new - tau) * rate
             n = run.attempt(tau_new, guess)

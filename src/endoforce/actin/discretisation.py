@@ -38,7 +38,7 @@ SOLVER_OPTIONS = frozenset({
     "linear", "newton_rtol", "newton_utol_nm", "max_newton", "line_search_halvings",
     "max_steps", "dt_initial", "dt_max", "dt_min", "grow_factor", "cut_factor",
     "easy_iterations", "hard_iterations", "t_max", "stop_rtol", "predictor", "compile",
-    "threads", "assembly"})
+    "threads", "assembly", "growth_frame"})
 #: The sparse sampling matrices, by field name (CSR).
 _SPARSE = ("vertex_u_r", "vertex_u_z", "face_u_r", "face_du_r_dR", "face_traction")
 _SCALARS = ("ndof", "face_length_nm", "storage_lower")

@@ -247,6 +247,13 @@ class FEBody:
         return {"G_zz": self._G_cf, **dict(zip(names, self._sigma_cfs, strict=True)),
                 "J_e": self._Je_cf}
 
+    def membrane_sampling(self) -> sp.csr_matrix:
+        """u_r(R_p, 0) on the face below every integration point from the dofs, (n_ip, ndof):
+        the membrane position x = R + u_r(R, 0) a body point grows from in the membrane
+        frame (``actin.frame``, docs/model.md §7 "Frames")."""
+        pts = self.mesh(self.R_ip, np.zeros_like(self.R_ip))
+        return _sampling(self.V, pts, lambda g: (g[0],))[0]
+
     # ------------------------------------------------------------------ the arrays
     def discretisation(self) -> Discretisation:
         """The plain arrays of this body (``discretisation.Discretisation``)."""

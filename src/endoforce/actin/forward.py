@@ -46,6 +46,7 @@ from endoforce.actin.assembly import PointAssembly
 from endoforce.actin.body import GrowthBody
 from endoforce.actin.continuation import GrowthPath, march
 from endoforce.actin.discretisation import Discretisation, cached_discretisation
+from endoforce.actin.frame import MembraneFrame, cached_membrane_sampling
 from endoforce.actin.options import GrowthOptions, Stop, default_stop
 from endoforce.actin.profiles import tanh_profile
 from endoforce.actin.result import GrowthConvergenceError, GrowthResult
@@ -86,10 +87,20 @@ class GrowthModel:
         else:
             disc, self.discretisation_source = discretisation_for(params, options)
             assembler = PointAssembly(disc, params, options.linear)
-        self.body = GrowthBody(params, options, disc, assembler)
+        self.body = GrowthBody(params, options, disc, assembler, self._frame(disc))
         self.recovery = FaceRecovery(self.body)
         #: first tau step of a warm-started :meth:`solve_fixed` (None: the options' dt_initial)
         self.warm_first_step: float | None = 1.0
+
+    def _frame(self, disc: Discretisation) -> MembraneFrame | None:
+        """The membrane frame's sampling (``actin.frame``), or None in the material frame."""
+        if self.options.growth_frame != "membrane":
+            return None
+
+        def build():
+            return self.fe_body(disc).membrane_sampling()
+        S = cached_membrane_sampling(self.params, self.options, build)
+        return MembraneFrame.build(disc.R_ip, S, disc.free)
 
     @property
     def ndof(self) -> int:
@@ -112,7 +123,8 @@ class GrowthModel:
 
         Parameters
         ----------
-        g : growth profile of the reference radius R (nm).
+        g : growth profile of the reference radius R (nm); in the membrane frame
+            (``options.growth_frame``) of the membrane position x = R + u_r(R, 0).
         stop : the stop rule (``endoforce.actin.options.Stop``; default rules: ``default_stop``).
         r_nm : output grid (default 201 points on 0..R_A).
         network : keep the deformed network (``result.network``) for figures.
@@ -120,7 +132,11 @@ class GrowthModel:
         grid = self._grid(r_nm)
         g_ip = self.body.eval_profile(g, "g")
         g_r = self._on_grid(g, grid)
-        path = GrowthPath(np.zeros_like(g_ip), g_ip, grid, np.zeros_like(g_r), g_r)
+        if self.body.frame is None:
+            path = GrowthPath(np.zeros_like(g_ip), g_ip, grid, np.zeros_like(g_r), g_r)
+        else:  # q = t g(x): nothing fixed at the points
+            zero = np.zeros_like(g_ip)
+            path = GrowthPath(zero, zero, grid, np.zeros_like(g_r), g_r, q_fn=g)
         return self._finish(march(self.body, self.recovery, path, stop), network)
 
     def solve_fixed(self, q: Profile, r_nm: np.ndarray | None = None,
@@ -142,10 +158,12 @@ class GrowthModel:
                     else np.zeros_like(q_r))
         else:
             q0, u0, q0_r = np.zeros_like(q_ip), None, np.zeros_like(q_r)
-        # warm start: the whole path in one step first (the march cuts it if Newton fails)
-        path = GrowthPath(q0, q_ip - q0, grid, q0_r, q_r, u0,
+        # warm start: the whole path in one step first (the march cuts it if Newton fails);
+        # membrane frame: from the start's q (fixed at its points) to q(x(u)) at tau = 1
+        membrane = self.body.frame is not None
+        path = GrowthPath(q0, -q0 if membrane else q_ip - q0, grid, q0_r, q_r, u0,
                           first_step=None if start is None else self.warm_first_step,
-                          min_step=min_step)
+                          min_step=min_step, q_fn=q if membrane else None)
         return self._finish(march(self.body, self.recovery, path, Stop(t=1.0)), network)
 
     def sensitivity(self, result: GrowthResult, basis: list[Profile], frame: str = "spatial",
@@ -153,7 +171,7 @@ class GrowthModel:
                     ) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
         """d f_sim / d c_j at ``result``'s state (``sensitivity.traction_sensitivity``)."""
         self._check_own(result)
-        self.body.load(result.state.u, result.state.q)
+        self.body.load(result.state.u, result.state.q, result.state.q_slope)
         return traction_sensitivity(self.body, self.recovery, result, basis, frame, with_face,
                                     newton_tangent)
 
@@ -161,17 +179,20 @@ class GrowthModel:
         """Put this model at ``result``'s solved state (a result of a model with the same
         params, options and mesh), e.g. to evaluate its fields (``endoforce.app.actin_vtk``)."""
         self._check_own(result)
-        self.body.load(result.state.u, result.state.q)
+        self.body.load(result.state.u, result.state.q, result.state.q_slope)
 
-    def fe_body(self) -> FEBody:
+    def fe_body(self, disc: Discretisation | None = None) -> FEBody:
         """The NGSolve body of this model's discretisation (built on the first call unless
         the model assembles with it), at the model's current state: its mesh, spaces and
-        CFs, e.g. for the ParaView export."""
+        CFs, e.g. for the ParaView export. ``disc``: the discretisation to check it against
+        while the model is being set up (it then holds no state yet)."""
         if self._fe is None:
             from endoforce.actin.fe import FEBody
 
-            self._fe = self._checked(FEBody(self.params, self.options), self.body.disc)
-        self._fe.load(self.body.u_np, self.body.q_np)
+            self._fe = self._checked(FEBody(self.params, self.options),
+                                     disc if disc is not None else self.body.disc)
+        if disc is None:
+            self._fe.load(self.body.u_np, self.body.q_np)
         return self._fe
 
     @staticmethod

@@ -33,17 +33,33 @@ def newton(body: GrowthBody, options: GrowthOptions) -> NewtonResult:
     or ``options.max_newton`` iterations count as failure (the body's u is then garbage).
     Converged when |r_free| <= newton_rtol * body.residual_scale or when the update max |du|
     falls below newton_utol_nm; the body then holds the converged u and its residual.
+
+    In the membrane frame (``body.frame``) the growth depends on u and the residual is no
+    longer the gradient of the energy: the merit is then |r_free|^2 / 2, which the exact
+    Newton step (tangent with the growth coupling, ``actin.frame``) decreases.
     """
     u = body.u_np  # the body's state: every callable evaluates at x by loading it here
     free = body.free
+    last: list[tuple[np.ndarray, np.ndarray]] = []  # the membrane merit's last residual
 
     def residual(x: np.ndarray) -> np.ndarray:
+        if last and np.array_equal(last[0][0], x):  # the body is at x: the merit was just here
+            return last[0][1]
         np.copyto(u, x)
-        return body.assemble_residual()
+        r = body.assemble_residual()
+        if last:
+            last[:] = [(x.copy(), r)]
+        return r
 
     def energy(x: np.ndarray) -> float:
         np.copyto(u, x)
         return body.energy()
+
+    def residual_merit(x: np.ndarray) -> float:
+        np.copyto(u, x)
+        r = body.assemble_residual()
+        last[:] = [(x.copy(), r)]
+        return 0.5 * float(np.dot(r[free], r[free]))
 
     def tangent_step(x: np.ndarray, r: np.ndarray) -> np.ndarray | None:
         np.copyto(u, x)
@@ -53,7 +69,8 @@ def newton(body: GrowthBody, options: GrowthOptions) -> NewtonResult:
         return float(np.linalg.norm(r[free]))
 
     res = _newton(residual, tangent_step, u, tol=options.newton_rtol * body.residual_scale,
-                  max_iter=options.max_newton, norm=free_norm, merit=energy,
+                  max_iter=options.max_newton, norm=free_norm,
+                  merit=energy if body.frame is None else residual_merit,
                   line_search_halvings=options.line_search_halvings,
                   step_tol=options.newton_utol_nm)
     if res.success and res.iterations > 0:

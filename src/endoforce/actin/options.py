@@ -20,6 +20,10 @@ _MIN_PEAK_PULL_MPA = 1e-6
 #: Conditions of the network on the membrane face (``GrowthOptions.face``): the paper's free
 #: slip, and bonded (no tangential slip), docs/referee.md.
 FACE_CONDITIONS = ("slip", "bonded")
+#: Where the growth profile lives (``GrowthOptions.growth_frame``, docs/model.md §7 "Frames"):
+#: on the material point (the paper's, q = q(R)) or on the membrane (q = q(x), x = R + u_r(R, 0):
+#: the nucleators stay where the membrane is while the face slides).
+GROWTH_FRAMES = ("material", "membrane")
 
 
 @dataclass(frozen=True)
@@ -34,6 +38,9 @@ class GrowthOptions:
     ``face`` is the contact of the network with the membrane face Z = 0: ``"slip"`` (the
     paper's, u_z = 0 and u_r free: the network slides along the membrane) or ``"bonded"``
     (u_z = u_r = 0: no tangential slip; a referee's check, docs/referee.md).
+    ``growth_frame`` is where g lives: ``"material"`` (the paper's, g of the reference radius R)
+    or ``"membrane"`` (g of the membrane position x = R + u_r(R, 0) of the face point below a
+    body point: growth where the nucleators are; docs/model.md §7 "Frames").
     """
 
     h_face_nm: float = 2.0
@@ -69,6 +76,7 @@ class GrowthOptions:
     assembly: str = "numpy"
     mesh_geometry: str = "hemisphere"  # or "block:WIDTH,HEIGHT,H" (verification only)
     face: str = "slip"  # "slip" (u_r free on the membrane face) or "bonded" (u_r = 0 there)
+    growth_frame: str = "material"  # "material" (q of R) or "membrane" (q of x = R + u_r(R, 0))
 
     def __post_init__(self) -> None:
         if self.order < 1:
@@ -81,6 +89,12 @@ class GrowthOptions:
             raise ValueError(f"assembly={self.assembly!r}: use numpy or ngsolve")
         if self.face not in FACE_CONDITIONS:
             raise ValueError(f"face={self.face!r}: use one of {', '.join(FACE_CONDITIONS)}")
+        if self.growth_frame not in GROWTH_FRAMES:
+            raise ValueError(f"growth_frame={self.growth_frame!r}: use one of "
+                             f"{', '.join(GROWTH_FRAMES)}")
+        if self.growth_frame == "membrane" and self.linear:
+            raise ValueError("growth_frame='membrane' needs the nonlinear model (linear=False): "
+                             "the linear mode keeps the face at x = R")
 
 
 @dataclass(frozen=True)

@@ -20,12 +20,14 @@ class GrowthState:
     """What a model needs to warm-start from a solved state: u dofs and q at integration points.
 
     ``model_key`` names the discretisation (params, options, dof counts) that made it; a model
-    accepts only states with its own key (docs/growth.md).
+    accepts only states with its own key (docs/growth.md). ``q_slope``: in the membrane frame,
+    dq/dx at the points (q depends on u through x = R + u_r(R, 0)); None in the material frame.
     """
 
     u: np.ndarray = field(repr=False)
     q: np.ndarray = field(repr=False)
     model_key: str = ""
+    q_slope: np.ndarray | None = field(repr=False, default=None)
 
 
 @dataclass(frozen=True)
@@ -82,7 +84,8 @@ class GrowthResult:
     face_R_nm, face_x_nm : dense face samples: material point R and where it sits, x = R + u_r.
     face_f_mpa, face_f_ref_mpa : the spatial and reference tractions at those samples.
     t : load factor reached (growth runs) or path fraction tau (fixed-q solves).
-    q_on_r : growth amount q(R) at R = r_nm (G_zz = 1 + q exp(-Z^2/Z_p^2)).
+    q_on_r : growth amount q(R) at R = r_nm (G_zz = 1 + q exp(-Z^2/Z_p^2)); in the membrane
+    frame (``growth_frame``) q of the membrane position x = r_nm (docs/model.md §7 "Frames").
     coeffs : the growth-basis coefficients of q when a fit set them, else None.
     status, elapsed_s : how the solve ended (``endoforce.results``) and its clock time.
     steps, newton_iterations, failed_steps : accepted load steps (incl. target refinements),
@@ -125,6 +128,7 @@ class GrowthResult:
     body_volume_nm3: float = float("nan")
     added_volume_nm3: float = float("nan")
     deformed_added_volume_nm3: float = float("nan")
+    growth_frame: str = "material"
     newton_history: tuple = field(repr=False, compare=False, default=())
     state: GrowthState | None = field(repr=False, compare=False, default=None)
     network: GrowthField | None = field(repr=False, compare=False, default=None)
@@ -142,6 +146,11 @@ class GrowthResult:
         """
         return np.interp(R_nm, self.face_R_nm, self.face_x_nm)
 
+    def material_position(self, x_nm: np.ndarray | float) -> np.ndarray:
+        """R: the material point of the face that sits at x on the membrane (the inverse of
+        :meth:`spatial_position`; x(R) is monotonic, a folded face fails the solve), nm."""
+        return np.interp(x_nm, self.face_x_nm, self.face_R_nm)
+
     def summary(self) -> dict[str, Any]:
         """The scalar fields, units in the names, JSON-ready (docs/model.md §10)."""
         return {"status": str(self.status), "elapsed_s": float(self.elapsed_s),
@@ -152,6 +161,7 @@ class GrowthResult:
                 "net_force_residual_sim": float(self.net_force_rel),
                 "net_force_spatial_residual_sim": float(self.net_force_spatial_rel),
                 "edge_x_nm": float(self.face_x_nm[-1]), "linear": bool(self.linear),
+                "growth_frame": self.growth_frame,
                 "ndof_growth": int(self.ndof)}
 
 

@@ -10,6 +10,10 @@ d f_ref / dc_j, and the spatial frame adds the stretch and the sliding of the fa
 takes all columns at once: the face rows of K, the face mass solve and the face samples are
 matrix products (the face sampling matrices of ``discretisation.Discretisation``), with no
 NGSolve evaluation per column.
+
+Membrane frame (``actin.frame``): q = sum_j c_j phi_j(x), x = R + u_r(R, 0), so the basis is
+evaluated where the face points sit now, the tangent solve includes the growth coupling
+(``GrowthBody.solve_tangent``) and so does the reaction: K du/dc + (dr/dq)(dq/du) du/dc + dr/dc.
 """
 
 from __future__ import annotations
@@ -86,7 +90,8 @@ def traction_sensitivity(body: GrowthBody, recovery: FaceRecovery, result: Growt
     ----------
     body, recovery : the model's body and face recovery, with ``result``'s state loaded.
     result : the state to differentiate at (its r_nm is the output grid).
-    basis : functions phi_j(R) of the reference radius, nm.
+    basis : functions phi_j(R) of the reference radius, nm (of the membrane position x in
+        the membrane frame).
     frame : "spatial" (d result.f_sim_mpa / dc at fixed x_i = r_nm, including the face
         sliding; points beyond the network edge get 0) or "reference" (d f_sim_ref_mpa / dc).
     with_face : also return d face_x_nm / dc, shape (len(face_R_nm), len(basis)); its last
@@ -106,12 +111,16 @@ def traction_sensitivity(body: GrowthBody, recovery: FaceRecovery, result: Growt
         if not (newton_tangent and body.factorised_near_here()) and not body.ensure_factorised():
             raise GrowthConvergenceError("singular tangent at the given state", result)
         # every right-hand side at once: dr/dq (one mixed-form assembly) times the basis
-        phi = np.column_stack([body.eval_profile(b, f"basis[{j}]") for j, b in enumerate(basis)])
+        at = None if body.frame is None else body.frame.positions(body.u_np)
+        phi = np.column_stack([body.eval_profile(b, f"basis[{j}]", at)
+                               for j, b in enumerate(basis)])
         rhs = np.asarray(body.dresidual_matrix() @ phi)
         du_dc = -body.solve_tangent(rhs)  # one factorisation, a block back-solve
         # the reaction derivative K du/dc + dr/dc at the face dofs, then every column's face
         # fields: sparse products with the discretisation's face sampling matrices
         react = recovery.reaction_rows() @ du_dc + rhs[recovery.face_dofs]
+        if body.q_slope is not None:
+            react = react + body.growth_coupling(du_dc)[recovery.face_dofs]
         _, df_ref, dur_c, ddur_c = recovery.face_fields(du_dc, react)
         if frame == "spatial":
             stretches = recovery.stretches(*recovery.displacement_samples(body.u_np))

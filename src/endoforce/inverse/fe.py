@@ -80,6 +80,10 @@ class FEForwardModel:
 
         def q_fn(R_nm: np.ndarray) -> np.ndarray:
             return self._design(R_nm) @ c
+
+        def dq_fn(R_nm: np.ndarray) -> np.ndarray:
+            return self.basis.derivative_matrix(R_nm) @ c
+        q_fn.derivative_nm = dq_fn  # the membrane frame's tangent (actin.frame)
         self.solves += 1
         try:
             res = self.model.solve_fixed(q_fn, self.r_nm, start=initial, network=False,

@@ -86,6 +86,14 @@ class GrowthBasis:
         R = np.clip(np.asarray(R_nm, dtype=float), self.knots_nm[0], self.knots_nm[-1])
         return BSpline.design_matrix(R, self.knots_nm, self.degree).toarray()
 
+    def derivative_matrix(self, R_nm: np.ndarray) -> np.ndarray:
+        """d phi_j / dR at R_i, shape (len(R), n); 0 outside the knot span (where
+        :meth:`matrix` clips, the basis is constant)."""
+        R = np.asarray(R_nm, dtype=float)
+        inside = (R >= self.knots_nm[0]) & (R <= self.knots_nm[-1])
+        spline = BSpline(self.knots_nm, np.eye(self.n), self.degree).derivative()
+        return spline(np.clip(R, self.knots_nm[0], self.knots_nm[-1])) * inside[:, None]
+
     def __call__(self, R_nm: np.ndarray) -> np.ndarray:
         return self.matrix(R_nm)
 

@@ -77,7 +77,10 @@ class InversionResult:
     """A fitted growth profile and how well its force matches the target (docs/model.md §8, 10).
 
     g is on r_nm read as the reference radius R, g = (q - min q)/(max q - min q) for the fitted
-    growth amount q(R) (G_zz = 1 + q(R) exp(-Z^2/Z_p^2)), t = max q; f_sim_mpa is spatial
+    growth amount q(R) (G_zz = 1 + q(R) exp(-Z^2/Z_p^2)), t = max q; with ``growth_frame``
+    "membrane" g and q are functions of the membrane position x = r_nm (docs/model.md §7
+    "Frames"). Either way ``hole_radius_nm`` is the material (reference) hole radius and
+    ``hole_radius_spatial_nm`` where it sits on the membrane; f_sim_mpa is spatial
     (membrane point x = r_nm), f_sim_ref_mpa the same tractions at R = r_nm. E_A is spatial
     (docs/model.md §8), E_A_reference the reference-frame diagnostic; both on normalised forces
     when ``linear`` (linear-strain runs).
@@ -130,6 +133,7 @@ class InversionResult:
     regrowth_failure: str | None = None
     budget: MassBudget | None = None
     admissibility: Admissibility | None = None
+    growth_frame: str = "material"
     fit: GrowthResult | None = dataclasses.field(default=None, repr=False, compare=False)
     regrown: GrowthResult | None = dataclasses.field(default=None, repr=False, compare=False)
 
@@ -138,7 +142,8 @@ class InversionResult:
         keys = ("E_A", "E_A_reference", "hole_radius_nm", "hole_radius_spatial_nm",
                 "width_20_80_nm", "width_20_80_relative", "width_20_80_spatial_nm", "t",
                 "mu_A_mpa", "linear", "method", "elapsed_s", "iterations", "forward_solves",
-                "jacobians", "reachable", "min_Je", "max_strain", "E_A_regrown")
+                "jacobians", "reachable", "min_Je", "max_strain", "E_A_regrown",
+                "growth_frame")
         out: dict[str, Any] = {k: getattr(self, k) for k in keys}
         # prefixed: summary.json merges this flat with the other stages' summaries
         out.update(status=str(self.status), start_profile=self.start,
@@ -245,19 +250,36 @@ def _conclude(p: _Problem, method: str, ev: GrowthResult, *, history: tuple[floa
     # shifted to min 0 like the LGT g: a uniform part of q is (nearly) force-free, so only the
     # shape above the minimum is determined by the force
     g = normalise(q)
-    R_half = hole_radius(r_nm, g)
-    width, width_rel = width_20_80(r_nm, g)
-    x_of_g = ev.spatial_position(r_nm)
-    width_sp = width_20_80(x_of_g, g)[0] if np.all(np.diff(x_of_g) > 0) else float("nan")
+    t_fit = float(q.max())
+    membrane = ev.growth_frame == "membrane"
+    if membrane:  # g of the membrane position x = r_nm: its material points R(x)
+        # q acts only where the network covers the membrane, x <= x(R_A): the shape and the
+        # amount are those there (beyond, no material point samples q)
+        covered = r_nm <= ev.face_x_nm[-1]
+        if np.count_nonzero(covered) >= 2:
+            lo, t_fit = float(q[covered].min()), float(q[covered].max())
+            g = (q - lo) / (t_fit - lo) if t_fit > lo else np.zeros_like(q)
+        x_half = hole_radius(r_nm, g)
+        R_half = float(ev.material_position(np.array([x_half]))[0])
+        width_sp = width_20_80(r_nm, g)[0]
+        R_of_g = ev.material_position(r_nm)
+        width, width_rel = (width_20_80(R_of_g, g) if np.all(np.diff(R_of_g) > 0)
+                            else (float("nan"), float("nan")))
+    else:
+        R_half = hole_radius(r_nm, g)
+        x_half = float(ev.spatial_position(np.array([R_half]))[0])
+        width, width_rel = width_20_80(r_nm, g)
+        x_of_g = ev.spatial_position(r_nm)
+        width_sp = width_20_80(x_of_g, g)[0] if np.all(np.diff(x_of_g) > 0) else float("nan")
     result = InversionResult(
         r_nm=r_nm, g=g, q=q, f_target_mpa=f_target, f_sim_mpa=ev.f_sim_mpa,
         f_sim_ref_mpa=ev.f_sim_ref_mpa,
         E_A=fit_error(r_nm, ev.f_sim_mpa, f_target, linear),
         E_A_reference=fit_error(r_nm, ev.f_sim_ref_mpa, f_target, linear),
         hole_radius_nm=R_half,
-        hole_radius_spatial_nm=float(ev.spatial_position(np.array([R_half]))[0]),
+        hole_radius_spatial_nm=x_half,
         width_20_80_nm=width, width_20_80_relative=width_rel, width_20_80_spatial_nm=width_sp,
-        t=float(q.max()), mu_A_mpa=p.params.mu_A, linear=linear, method=method,
+        t=t_fit, mu_A_mpa=p.params.mu_A, linear=linear, method=method,
         start=p.start, status=status, message=message,
         elapsed_s=time.perf_counter() - p.started, iterations=iterations,
         forward_solves=solves, jacobians=jacobians, history=tuple(history),
@@ -265,6 +287,7 @@ def _conclude(p: _Problem, method: str, ev: GrowthResult, *, history: tuple[floa
         E_A_regrown=None, coeffs=coeffs, signs=tuple(signs),
         start_failure=start_failure, regrowth_failure=None,
         budget=(mass_budget(ev, p.params.R_A) if np.isfinite(ev.added_volume_nm3) else None),
+        growth_frame=ev.growth_frame,
         fit=ev, regrown=None)
     if p.on_fit is not None:  # e.g. its figures, drawn while the regrowth runs
         p.on_fit(result)
@@ -366,6 +389,10 @@ def invert(r_nm: np.ndarray, f_target_mpa: np.ndarray, params: Params,
     model = forward or default_forward_model(r_nm, params, linear=linear, options=options)
     if model.r_nm.shape != r_nm.shape or not np.allclose(model.r_nm, r_nm):
         raise ValueError("the forward model's grid differs from r_nm")
+    if options.growth.growth_frame != "material" and method != "gauss-newton":
+        raise ValueError(f"growth_frame={options.growth.growth_frame!r} is fitted by "
+                         f"method='gauss-newton' only (the paper's corrections map g to the "
+                         f"material point, docs/model.md §8), not method={method!r}")
     start = options.start or ("lgt" if linear else "tanh")
     problem = _Problem(model=model, r_nm=r_nm, f_target=f_target, params=params, linear=linear,
                        options=options, start=start,
