@@ -140,6 +140,20 @@ def test_growth_command_writes_growth_profile_csv(tmp_path):
     assert (tmp_path / "growth_added_volume.png").stat().st_size > 1000
 
 
+def test_growth_frame_option_reaches_the_model_and_summary(tmp_path):
+    """--growth-frame membrane grows in the membrane frame (docs/model.md §7 "Frames") and
+    says so in summary.json; with --linear it is refused with a clear error (exit 2)."""
+    res = run("growth", "--h-face-nm", 5, "--order", 2, "--no-target", "--no-figures",
+              "--t", 1, "--growth-frame", "membrane", "--out", tmp_path)
+    assert res.exit_code == 0, res.output
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["growth_frame"] == "membrane" and summary["growth_status"] == "converged"
+    res = run("growth", "--linear", "--growth-frame", "membrane", "--out", tmp_path / "lin")
+    assert res.exit_code == 2 and "nonlinear" in text(res)
+    for command in ("growth", "invert", "run"):
+        assert "--growth-frame" in text(run(command, "--help"))
+
+
 def test_growth_command_rejects_a_missing_profile(tmp_path):
     res = run("growth", "--profile", tmp_path / "g.csv", "--out", tmp_path)
     assert res.exit_code == 2 and "no such file" in text(res)

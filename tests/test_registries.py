@@ -22,6 +22,7 @@ from endoforce.choices import (
     COAT_MODELS,
     COAT_VARIANTS,
     DIRECTIONS,
+    GROWTH_FRAMES,
     MEMBRANE_FORMS,
     WALLS,
     Registry,
@@ -33,7 +34,7 @@ from endoforce.study import StudyError, load_study
 from endoforce.study.stages import FORCES_OPTIONS
 
 REGISTRIES = [WALLS, MEMBRANE_FORMS, COAT_VARIANTS, COAT_MODELS, DIRECTIONS, COAT_COORDINATES,
-              BASES]
+              BASES, GROWTH_FRAMES]
 
 
 def values(enum) -> tuple[str, ...]:
@@ -140,6 +141,18 @@ def test_inversion_methods():
     assert values(InvertMethod) == choices.INVERSION_METHODS.offered
     with pytest.raises(ValueError, match="method='newton' is not one of gauss-newton, paper"):
         invert(np.linspace(0.0, 100.0, 11), np.zeros(11), params.Params(), method="newton")
+
+
+def test_growth_frames():
+    from endoforce.actin.options import GrowthOptions
+    from endoforce.app.cli_options import GrowthFrameChoice
+
+    assert values(GrowthFrameChoice) == GROWTH_FRAMES.offered == GROWTH_FRAMES.names
+    for name in GROWTH_FRAMES:
+        assert GrowthOptions(growth_frame=name).growth_frame == name
+    with pytest.raises(ValueError, match="growth_frame='spatial' is not one of material, "
+                                         "membrane"):
+        GrowthOptions(growth_frame="spatial")
 
 
 def test_bases():

@@ -157,6 +157,14 @@ INVERSION_METHODS = Registry("method", (
     Choice("paper", "the paper's iterative correction of a tanh or LGT start profile (§8)"),
 ))
 
+#: Where the growth profile of the actin network lives (docs/model.md §7 "Frames"),
+#: ``endoforce.actin.options.GrowthOptions.growth_frame``.
+GROWTH_FRAMES = Registry("growth_frame", (
+    Choice("material", "the paper's: g of the reference radius R of a body point (§7)"),
+    Choice("membrane", "g of the membrane position x = R + u_r(R, 0) below a body point: "
+                       "growth where the nucleators are (§7)"),
+))
+
 # Derived views under the names other modules import.
 #: The wall models of the graph balance, :func:`endoforce.forces.balance.solve_wall` (§5).
 WALL_MODELS: tuple[str, ...] = WALLS.graph

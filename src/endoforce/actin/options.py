@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from endoforce.choices import GROWTH_FRAMES
 from endoforce.params import Params
 
 #: The paper's linear-strain runs stop at a peak elastic strain of 0.1 (docs/model.md §7).
@@ -20,10 +21,6 @@ _MIN_PEAK_PULL_MPA = 1e-6
 #: Conditions of the network on the membrane face (``GrowthOptions.face``): the paper's free
 #: slip, and bonded (no tangential slip), docs/referee.md.
 FACE_CONDITIONS = ("slip", "bonded")
-#: Where the growth profile lives (``GrowthOptions.growth_frame``, docs/model.md §7 "Frames"):
-#: on the material point (the paper's, q = q(R)) or on the membrane (q = q(x), x = R + u_r(R, 0):
-#: the nucleators stay where the membrane is while the face slides).
-GROWTH_FRAMES = ("material", "membrane")
 
 
 @dataclass(frozen=True)
@@ -89,9 +86,7 @@ class GrowthOptions:
             raise ValueError(f"assembly={self.assembly!r}: use numpy or ngsolve")
         if self.face not in FACE_CONDITIONS:
             raise ValueError(f"face={self.face!r}: use one of {', '.join(FACE_CONDITIONS)}")
-        if self.growth_frame not in GROWTH_FRAMES:
-            raise ValueError(f"growth_frame={self.growth_frame!r}: use one of "
-                             f"{', '.join(GROWTH_FRAMES)}")
+        GROWTH_FRAMES.check(self.growth_frame)
         if self.growth_frame == "membrane" and self.linear:
             raise ValueError("growth_frame='membrane' needs the nonlinear model (linear=False): "
                              "the linear mode keeps the face at x = R")

@@ -34,25 +34,33 @@ from endoforce.app.cli_options import (  # noqa: F401 (the option types of the c
     ForcePnOpt,
     ForcesWallChoice,
     ForcesWallOpt,
+    GrowthFrameChoice,
+    GrowthFrameOpt,
     HFaceOpt,
     InvertMethod,
+    LinearFitOpt,
     MembraneFormChoice,
     MembraneFormOpt,
     OutOpt,
     ParamsFileOpt,
+    PeakPullOpt,
     ProfileFitChoice,
     ProfileFitOpt,
     ProfilesOpt,
     RecursiveOpt,
+    RunBandsOpt,
+    RunFiguresOpt,
     SchedulerOpt,
     SeedOpt,
     SetOpt,
     SiteInputsArg,
+    TargetOpt,
     VoxelOpt,
     VtkOpt,
     WallChoice,
     WorkersOpt,
     growth_options_of,
+    pipeline_growth_options,
 )
 
 # Only light modules at import time (--help must not load scipy, NGSolve or matplotlib; the
@@ -263,19 +271,15 @@ def growth(
              "a CSV with columns r_nm, g.")] = "tanh",
     out: OutOpt = Path("endoforce-out"),
     t: Annotated[float | None, typer.Option("--t", help="Stop at this load factor t.")] = None,
-    peak_pull_mpa: Annotated[float | None, typer.Option(
-        help="Stop when the peak pulling traction reaches this, MPa. Default: the required "
-             "peak pull max(-f_A) with --target (as the inversion), P0 with "
-             "--no-target.")] = None,
+    peak_pull_mpa: PeakPullOpt = None,
     peak_strain: Annotated[float | None, typer.Option(
         help="Stop at this peak elastic strain (the paper's linear runs: 0.1).")] = None,
     linear: Annotated[bool, typer.Option(
         "--linear/--nonlinear", help="Linear-elastic small-strain mode, or Fung.")] = False,
     h_face_nm: HFaceOpt = None,
     order: Annotated[int | None, typer.Option(help="Element order.")] = None,
-    target: Annotated[bool, typer.Option(
-        "--target/--no-target", help="Also compute the required force (continuum wall) for "
-                                     "the f_target_mpa column and E_A.")] = True,
+    growth_frame: GrowthFrameOpt = GrowthFrameChoice.material,
+    target: TargetOpt = True,
     vtk: VtkOpt = False,
     figures: FiguresOpt = True,
     set_: SetOpt = None,
@@ -297,7 +301,7 @@ def growth(
     given = {k: v for k, v in (("t", t), ("peak_pull_mpa", peak_pull_mpa),
                                ("peak_strain", peak_strain)) if v is not None}
     stop = _guarded(Stop, **given) if given else None
-    options = _guarded(growth_options_of, h_face_nm, order, linear)
+    options = _guarded(growth_options_of, h_face_nm, order, linear, growth_frame)
     _guarded(growth_stage, params, profile=profile, stop=stop, options=options, target=target,
              out_dir=out, vtk=vtk, figures=figures, progress=_log)
     console.print(f"[green]wrote[/] {escape(str(out))}/growth_profile.csv, "
@@ -310,12 +314,11 @@ def invert_cmd(
     method: Annotated[InvertMethod, typer.Option(
         help="gauss-newton (Levenberg-Marquardt with FE sensitivities) or paper (the paper's "
              "LGT corrections).")] = InvertMethod.gauss_newton,
-    linear: Annotated[bool, typer.Option(
-        "--linear/--nonlinear", help="Linear-strain model fitted to normalised forces "
-                                     "(paper's Fig. 7), or nonlinear at full magnitude.")] = False,
+    linear: LinearFitOpt = False,
     wall: Annotated[WallChoice, typer.Option(help="Wall model of the forces stage.")] =
         WallChoice.continuum,
     h_face_nm: HFaceOpt = None,
+    growth_frame: GrowthFrameOpt = GrowthFrameChoice.material,
     figures: FiguresOpt = True,
     set_: SetOpt = None,
     params_file: ParamsFileOpt = None,
@@ -330,7 +333,8 @@ def invert_cmd(
     from endoforce.inverse import InversionOptions
 
     params = _guarded(load_params, set_, params_file)
-    options = InversionOptions(growth=_guarded(growth_options_of, h_face_nm))
+    options = InversionOptions(growth=_guarded(growth_options_of, h_face_nm,
+                                               growth_frame=growth_frame))
     res = _guarded(inversion, params, method=method.value, linear=linear, options=options,
                    wall=wall.value, out_dir=out, figures=figures, progress=_log).inversion
     console.print(f"[green]E_A = {res.E_A:.4f}[/], hole radius {res.hole_radius_nm:.1f} nm "
@@ -344,17 +348,13 @@ def run(
         InvertMethod.gauss_newton,
     wall: Annotated[WallChoice, typer.Option(help="Wall model.")] = WallChoice.continuum,
     h_face_nm: HFaceOpt = None,
+    growth_frame: GrowthFrameOpt = GrowthFrameChoice.material,
     linear_fit: Annotated[bool, typer.Option(
         "--linear-fit/--no-linear-fit", help="Also run the paper's linear-strain normalised "
                                              "fit (its Fig. 7; under a second).")] = True,
-    bands: Annotated[Path | None, typer.Option(
-        help="Folder of a finished bootstrap study (endoforce study studies/uncertainty.toml): "
-             "its 5-95% bands go into the report.")] = None,
+    bands: RunBandsOpt = None,
     vtk: VtkOpt = False,
-    figures: Annotated[bool, typer.Option(
-        "--figures/--no-figures", help="Draw the PNG figures. --no-figures writes the CSVs, "
-                                       "summary.json and a report.html of the tables only (no "
-                                       "images), and skips the figures' extra solves.")] = True,
+    figures: RunFiguresOpt = True,
     set_: SetOpt = None,
     params_file: ParamsFileOpt = None,
 ) -> None:
@@ -364,7 +364,7 @@ def run(
     from endoforce.app.pipeline import run as run_pipeline
 
     params = _guarded(load_params, set_, params_file)
-    growth_options = _guarded(growth_options_of, h_face_nm) if h_face_nm is not None else None
+    growth_options = _guarded(pipeline_growth_options, h_face_nm, growth_frame)
     res = _guarded(run_pipeline, params, out_dir=out, method=method.value, wall=wall.value,
                    growth_options=growth_options, linear_fit=linear_fit, bands=bands,
                    vtk=vtk, figures=figures, progress=_log)

@@ -18,6 +18,7 @@ from endoforce.choices import (
     COATS,
     FORCE_DIRECTIONS,
     FORCES_WALLS,
+    GROWTH_FRAMES,
     INVERSION_METHODS,
     MEMBRANE_FORMS,
     PROFILE_FITS,
@@ -129,10 +130,45 @@ FMSourceOpt = Annotated[FMSource, typer.Option(
 InvertMethod = _choices("InvertMethod", *INVERSION_METHODS.offered)
 
 
+GrowthFrameChoice = _choices("GrowthFrameChoice", *GROWTH_FRAMES.offered)
+GrowthFrameOpt = Annotated[GrowthFrameChoice, typer.Option(
+    "--growth-frame", help="Where the growth profile g lives (docs/model.md §7 \"Frames\"): "
+                           "material (the paper's: g of the reference radius R of a body "
+                           "point) or membrane (g of the position x = R + u_r(R, 0) on the "
+                           "membrane of the face point below it: growth where the nucleators "
+                           "are, while the face slides).")]
+PeakPullOpt = Annotated[float | None, typer.Option(
+    help="Stop when the peak pulling traction reaches this, MPa. Default: the required peak "
+         "pull max(-f_A) with --target (as the inversion), P0 with --no-target.")]
+TargetOpt = Annotated[bool, typer.Option(
+    "--target/--no-target", help="Also compute the required force (continuum wall) for the "
+                                 "f_target_mpa column and E_A.")]
+LinearFitOpt = Annotated[bool, typer.Option(
+    "--linear/--nonlinear", help="Linear-strain model fitted to normalised forces (paper's "
+                                 "Fig. 7), or nonlinear at full magnitude.")]
+
+RunBandsOpt = Annotated[Path | None, typer.Option(
+    help="Folder of a finished bootstrap study (endoforce study studies/uncertainty.toml): its "
+         "5-95% bands go into the report.")]
+RunFiguresOpt = Annotated[bool, typer.Option(
+    "--figures/--no-figures", help="Draw the PNG figures. --no-figures writes the CSVs, "
+                                   "summary.json and a report.html of the tables only (no "
+                                   "images), and skips the figures' extra solves.")]
+
+
 def growth_options_of(h_face_nm: float | None, order: int | None = None,
-                      linear: bool = False) -> Any:
-    """The growth model's options of a command (the FE options it gives, the rest default)."""
+                      linear: bool = False, growth_frame: Any = "material") -> Any:
+    """The growth model's options of a command (the FE options it gives, the rest default);
+    ``growth_frame`` a name or a :data:`GrowthFrameChoice`."""
     from endoforce.actin.options import GrowthOptions
 
     given = {k: v for k, v in (("h_face_nm", h_face_nm), ("order", order)) if v is not None}
-    return GrowthOptions(linear=linear, **given)
+    return GrowthOptions(linear=linear, growth_frame=str(getattr(growth_frame, "value",
+                                                                 growth_frame)), **given)
+
+
+def pipeline_growth_options(h_face_nm: float | None, growth_frame: Any) -> Any:
+    """``endoforce run``'s growth options: None (the pipeline's default) unless given."""
+    if h_face_nm is None and str(getattr(growth_frame, "value", growth_frame)) == "material":
+        return None
+    return growth_options_of(h_face_nm, growth_frame=growth_frame)

@@ -234,6 +234,9 @@ def linear_fit_stage(r_nm: Any, f_A_mpa: Any, params: Params, options: Any,
     from endoforce.app.inverse_io import write_inversion_outputs
     from endoforce.inverse import invert
 
+    # the material frame: in the linear theory the face stays at x = R, so q(x) and q(R) are
+    # the same to its order (docs/model.md §7 "Frames")
+    options = replace(options, growth=replace(options.growth, growth_frame="material"))
     fit = invert(r_nm, f_A_mpa, params, method="paper", linear=True, options=options)
     if out is not None and figures:
         write_inversion_outputs(fit, out, csv=False, prefix="linear_")
