@@ -106,7 +106,9 @@ def check_frames() -> dict[str, Any]:
             out[f"{frame}_in_{other}"] = {**_state(ev, b.r_nm, b.f_A_mpa, other, R_A),
                                           "t": float(res.t)}
         except Exception as exc:  # a failed regrowth is a result of the check
-            out[f"{frame}_in_{other}"] = {"error": str(exc)}
+            last = getattr(exc, "last_result", None)
+            out[f"{frame}_in_{other}"] = {"error": str(exc), **({} if last is None else {
+                "last_t": float(last.t), "last_min_Je": float(last.min_Je)})}
     return out
 
 
@@ -140,7 +142,7 @@ def run_check(cache: Path) -> dict[str, Any]:
 
 def _row(name: str, r: dict[str, Any], fitted: bool) -> str:
     if "error" in r:
-        return f"| {name} | regrowth failed: {r['error']} |" + " |" * 12
+        return f"| {name} | {_failed(r)} |" + " |" * 12
     status = (f"{r['status']}, {r['iterations']} iterations, reachable: "
               f"{'yes' if r['reachable'] else 'no'}" if fitted
               else f"regrown, {'converged' if r['converged'] else 'not converged'}")
@@ -166,9 +168,15 @@ def render_table(res: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def _failed(r: dict[str, Any]) -> str:
+    where = (f"; the last converged state: t = {r['last_t']:.2f}, min J_e = "
+             f"{r['last_min_Je']:.2f}" if "last_t" in r else "")
+    return f"regrowth failed ({r['error']}{where})"
+
+
 def _cross(r: dict[str, Any]) -> str:
     if "error" in r:
-        return f"cannot be grown to the fit's t ({r['error']})"
+        return f"cannot be grown to the fit's t: its {_failed(r)}"
     return f"gives E_A = {r['E_A']:.3f}"
 
 
