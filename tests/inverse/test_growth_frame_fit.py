@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from endoforce.actin.options import GrowthOptions
+from endoforce.app.inverse_figures import plot_growth_profile
 from endoforce.inverse import GrowthBasis, InversionOptions, invert, tanh_profile
 from endoforce.inverse.metrics import hole_radius
 from endoforce.params import Params
@@ -45,6 +46,9 @@ def test_membrane_frame_hole_radii_and_normalisation():
     assert res.hole_radius_spatial_nm == pytest.approx(hole_radius(R, res.g), rel=1e-12)
     assert res.hole_radius_spatial_nm == pytest.approx(48.0, abs=1.0)
     assert res.hole_radius_nm == pytest.approx(res.hole_radius_spatial_nm / SLIDE, rel=1e-9)
+    ax = plot_growth_profile(res).axes[0]  # growth_profile.png reads g on the membrane
+    assert ax.get_xlabel() == "membrane position x (nm)"
+    assert ax.lines[-1].get_xdata()[0] == pytest.approx(res.hole_radius_spatial_nm)
 
 
 def test_paper_method_refuses_the_membrane_frame():

@@ -87,7 +87,8 @@ def write_growth_profile_csv(path: str | Path, result: GrowthResult, g: np.ndarr
     ----------
     path : file to write.
     result : the growth state (its r_nm, f_sim_mpa and face samples).
-    g : growth profile on result.r_nm (reference radius).
+    g : growth profile on result.r_nm (reference radius; the membrane position x in the
+        membrane growth frame, ``result.growth_frame``).
     f_target_mpa : required force on result.r_nm (spatial), or None.
     """
     path = Path(path)

@@ -18,14 +18,17 @@ if TYPE_CHECKING:
 
 
 def plot_growth_profile(result: InversionResult) -> Figure:
-    """g against the reference radius R, with the hole radius (g = 0.5) marked."""
+    """g against the reference radius R (the membrane position x in the membrane growth frame,
+    docs/model.md §7 "Frames"), with the hole radius (g = 0.5) marked."""
     fig = Figure(figsize=(5, 3.5))
     ax = fig.subplots()
     ax.plot(result.r_nm, result.g, color="C0")
-    ax.axvline(result.hole_radius_nm, color="0.5", ls="--", lw=0.8,
-               label=f"g = 0.5 at R = {result.hole_radius_nm:.1f} nm "
-                     f"(x = {result.hole_radius_spatial_nm:.1f} nm)")
-    ax.set_xlabel("reference radius R (nm)")
+    membrane = result.growth_frame == "membrane"
+    R, x = result.hole_radius_nm, result.hole_radius_spatial_nm
+    ax.axvline(x if membrane else R, color="0.5", ls="--", lw=0.8,
+               label=(f"g = 0.5 at x = {x:.1f} nm (R = {R:.1f} nm)" if membrane else
+                      f"g = 0.5 at R = {R:.1f} nm (x = {x:.1f} nm)"))
+    ax.set_xlabel("membrane position x (nm)" if membrane else "reference radius R (nm)")
     ax.set_ylabel("normalised growth g")
     ax.set_title(f"growth profile ({result.method}, mu_A = {result.mu_A_mpa * 1e3:.0f} kPa)")
     ax.legend(fontsize=8, loc="lower right")
