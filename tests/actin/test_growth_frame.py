@@ -157,3 +157,22 @@ def test_growth_frame_options_are_checked():
         GrowthOptions(growth_frame="reference")
     with pytest.raises(ValueError, match="nonlinear"):
         GrowthOptions(growth_frame="membrane", linear=True)
+
+
+def test_low_rank_tangent_solves_exactly_and_reports_a_singular_matrix():
+    """Woodbury on a dense 6 x 6 K with a rank-2 column update K + C E^T: the solution to
+    1e-12, and an update that zeroes a column is reported singular (ok False), not raised."""
+    from endoforce.actin.frame import LowRankTangent
+
+    rng = np.random.default_rng(2)
+    A = rng.standard_normal((6, 6))
+    K = A @ A.T + 6 * np.eye(6)
+    cols = np.array([1, 4])
+    C = rng.standard_normal((6, 2))
+    full = K.copy()
+    full[:, cols] += C
+    lr = LowRankTangent(lambda b: np.linalg.solve(K, b), C, cols)
+    b = rng.standard_normal(6)
+    assert lr.ok and np.allclose(full @ lr.solve(b), b, rtol=0, atol=1e-12)
+    singular = -K[:, cols]  # K + C E^T then has zero columns 1 and 4
+    assert not LowRankTangent(lambda b: np.linalg.solve(K, b), singular, cols).ok

@@ -22,6 +22,7 @@ K's storage, ordering and factorisation are the material frame's, unchanged.
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -103,7 +104,9 @@ class MembraneFrame:
 
 class LowRankTangent:
     """Solves with K + C E^T (E^T v = v[cols]) from solves with K (Woodbury):
-    (K + C E^T)^-1 b = y - Z (I + Z[cols])^-1 y[cols], y = K^-1 b, Z = K^-1 C."""
+    (K + C E^T)^-1 b = y - Z (I + Z[cols])^-1 y[cols], y = K^-1 b, Z = K^-1 C.
+    ``ok`` is False when I + Z[cols] is singular or not finite (the full tangent is then
+    singular: a failed Newton step, as a singular K)."""
 
     def __init__(self, solve_k: Callable[[np.ndarray], np.ndarray], C: np.ndarray,
                  cols: np.ndarray) -> None:
@@ -116,8 +119,12 @@ class LowRankTangent:
                 self.Z[:, j:j + _BLOCK] = solve_k(np.asfortranarray(C[:, j:j + _BLOCK]))
             small = np.eye(len(cols)) + self.Z[cols]
             self.ok = bool(np.all(np.isfinite(small)))
-            self._lu = (sla.lu_factor(small, check_finite=False) if self.ok and len(cols)
-                        else None)
+            self._lu = None
+            if self.ok and len(cols):
+                with warnings.catch_warnings():  # a singular matrix is a failed factorisation
+                    warnings.simplefilter("ignore", sla.LinAlgWarning)
+                    self._lu = sla.lu_factor(small, check_finite=False)
+                self.ok = bool(np.all(np.diag(self._lu[0]) != 0))
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         y = self._solve_k(rhs)
