@@ -53,6 +53,9 @@ _ROUNDING = 1e-12
 #: sharply beyond a few columns (151 columns of the default mesh: ~20 ms in blocks of 8,
 #: ~0.2-0.7 s at once, measured on the 2-core machine).
 _BLOCK = 8
+#: A pivot of I + Z[cols] below this, relative to its largest entry (at least 1), is zero:
+#: the full tangent is singular to rounding.
+_SINGULAR = 1e-13
 _SAMPLINGS: dict[tuple[Any, ...], sp.csr_matrix] = {}
 
 
@@ -124,7 +127,9 @@ class LowRankTangent:
                 with warnings.catch_warnings():  # a singular matrix is a failed factorisation
                     warnings.simplefilter("ignore", sla.LinAlgWarning)
                     self._lu = sla.lu_factor(small, check_finite=False)
-                self.ok = bool(np.all(np.diag(self._lu[0]) != 0))
+                # singular to rounding (I + Z[cols] has entries of order 1 or more)
+                pivots = np.abs(np.diag(self._lu[0]))
+                self.ok = bool(pivots.min() > _SINGULAR * max(1.0, float(np.abs(small).max())))
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         y = self._solve_k(rhs)
