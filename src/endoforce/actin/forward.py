@@ -27,7 +27,9 @@ API (the inversion, ``endoforce.inverse``, calls it; docs/growth.md "API")
 
 Results are plain data (``endoforce.actin.result``): they hold the warm-start arrays and, with
 ``network=True``, the deformed network for the Fig. 5 figure; never the model. Callables g, q,
-basis_j take the reference radius R in nm (numpy array) and return arrays. The pieces:
+basis_j take the reference radius R in nm (numpy array) and return arrays; with
+``GrowthOptions(growth_frame="membrane")`` they take the membrane position x = R + u_r(R, 0)
+instead (``frame``, docs/model.md §7 "Frames"). The pieces:
 ``body`` (FE discretisation), ``newton``, ``continuation`` (load stepping, target refinement),
 ``traction`` (weak-form reaction -> f_sim), ``sensitivity``; ``discretisation`` (the FE
 arrays), ``assembly`` (numpy forms) and ``fe`` (NGSolve: builds the arrays, the reference
