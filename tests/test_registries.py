@@ -65,12 +65,13 @@ def test_an_unknown_name_is_refused_naming_the_allowed_ones(registry: Registry):
 def test_walls():
     assert tuple(balance.WALL_SOLVERS) == WALLS.graph == choices.WALL_MODELS
     assert balance.WALL_MODELS is choices.WALL_MODELS
-    assert WALLS.names == (*WALLS.graph, "none") == choices.FORCES_WALLS
+    assert WALLS.names == (*WALLS.graph, "rigid", "none") == choices.FORCES_WALLS
     assert values(WallChoice) == WALLS.graph
     assert values(ForcesWallChoice) == WALLS.names
     for name in WALLS.names:  # a study runs the forces stage of endoforce forces
         assert study(vary={"wall": [name]}).points()[0].wall == name
-    with pytest.raises(StudyError, match="wall='rubber' is not one of continuum, spring, none"):
+    with pytest.raises(StudyError,
+                       match="wall='rubber' is not one of continuum, spring, rigid, none"):
         study(vary={"wall": ["rubber"]})
 
 
@@ -82,7 +83,8 @@ def test_the_balance_refuses_an_unknown_wall():
     from endoforce.params import Params
 
     m = Meridian.from_graph(GaussianShape.from_params(Params()), np.linspace(0.0, 100.0, 101))
-    with pytest.raises(ValueError, match="wall='rubber' is not one of continuum, spring, none"):
+    with pytest.raises(ValueError,
+                       match="wall='rubber' is not one of continuum, spring, rigid, none"):
         balance.solve_balance(m, Params(), wall="rubber")
 
 

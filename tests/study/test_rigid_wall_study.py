@@ -35,7 +35,8 @@ def test_a_study_with_the_rigid_wall_tabulates_its_outputs(tmp_path):
     assert set(WALL_KEYS) <= set(outputs)
     spec = {"study": {"name": "rigid", "wall": "rigid", "profiles": str(tracing),
                       "outputs": outputs},
-            "forces": {"coat_along": "area", "profile_fit": "spline"}, "base": {}, "vary": {"P0": [0.5]}}
+            "forces": {"coat_along": "area", "profile_fit": "spline"}, "base": {},
+            "vary": {"P0": [0.5]}}
     res = run_study(spec, tmp_path / "study", scheduler="synchronous", progress=False)
     assert res.n_ok == 1, res.failures
     record = json.loads(next((tmp_path / "study" / "points").glob("*.json")).read_text())
