@@ -6,6 +6,7 @@ import math
 import ngsolve as ngs
 import numpy as np
 import pytest
+from tests.actin.deep_faces import gaussian_pit, spherical_pit
 
 from endoforce.actin.deep_body import DeepOptions
 from endoforce.actin.deep_face import DeepFace
@@ -16,27 +17,6 @@ from endoforce.params import Params
 
 P = Params()
 R_GRID = np.linspace(0.0, P.R_A, 201)
-
-
-def gaussian_pit(depth_nm: float, width_nm: float = 20.0) -> DeepFace:
-    """The meridian of the graph z = -A exp(-r^2 / (2 w^2)) (a dimple into the cell)."""
-    r = np.linspace(0.0, 400.0, 8001)
-    z = -depth_nm * np.exp(-r ** 2 / (2 * width_nm ** 2))
-    dz = depth_nm * r / width_nm ** 2 * np.exp(-r ** 2 / (2 * width_nm ** 2))
-    s = np.r_[0.0, np.cumsum(np.hypot(np.diff(r), np.diff(z)))]
-    return DeepFace.from_meridian(s, r, z, np.arctan(dz), P.R_A)
-
-
-def spherical_pit(radius_nm: float = 30.0, n: int = 400) -> DeepFace:
-    """A hemispherical cup of radius a about (0, a) below the far field z = a: psi = s / a up
-    to 90 degrees, then a vertical wall up to z = a + 200 (a tube's end cap)."""
-    a = radius_nm
-    s = np.linspace(0.0, a * math.pi / 2 + 200.0, n)
-    psi = np.minimum(s / a, math.pi / 2)
-    cap = s <= a * math.pi / 2
-    r = np.where(cap, a * np.sin(psi), a)
-    z = np.where(cap, a - a * np.cos(psi), a + (s - a * math.pi / 2))
-    return DeepFace.from_meridian(s, r, z, psi, P.R_A)
 
 
 def test_flat_region_is_the_quarter_disk_and_its_mesh_has_its_area():

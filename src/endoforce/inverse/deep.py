@@ -1,0 +1,107 @@
+"""The growth profile along a membrane of any depth from its required force (docs/model.md
+§12.9): ``actin.deep_forward.DeepGrowthModel`` as a
+:class:`~endoforce.inverse.forward.ForwardModel`, fitted by
+:func:`endoforce.inverse.inversion.invert` unchanged.
+
+The coordinate of the fit is the face's area radius rho(s) = sqrt(A(s)/pi) (2 pi rho d rho =
+dA): the inversion's disk weights 2 pi r dr become the membrane's area along s, E_A is the
+area-weighted misfit of docs/model.md §8 on the curved membrane, and on a flat membrane rho = r.
+The required force comes along the meridian's s (``forces.balance.ForceBalance``'s f_A on its
+grid); :func:`invert_deep` resamples it onto rho.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from endoforce.actin.deep_body import DeepOptions
+from endoforce.actin.deep_face import DeepFace
+from endoforce.actin.deep_forward import DeepGrowthModel
+from endoforce.actin.options import Stop
+from endoforce.actin.result import GrowthConvergenceError, GrowthResult
+from endoforce.inverse.forward import ForwardFailure, GrowthBasis
+from endoforce.inverse.gauss_newton import GaussNewtonOptions
+from endoforce.inverse.inversion import InversionOptions, InversionResult, invert
+from endoforce.params import Params
+
+#: B-splines of q(rho) in a deep fit: fewer than the flat fit's 40 (a Jacobian costs one
+#: tangent solve and two face evaluations per function).
+DEEP_N_BASIS = 20
+
+
+class DeepForwardModel:
+    """Adapter: grow / solve at fixed q (warm) / Jacobian, on the grid ``r_nm`` of rho."""
+
+    def __init__(self, face: DeepFace, params: Params, r_nm: np.ndarray,
+                 n_basis: int = DEEP_N_BASIS, options: DeepOptions = DeepOptions()) -> None:
+        self.model = DeepGrowthModel(face, params, options, r_nm=r_nm)
+        self.r_nm = self.model.r_nm
+        self.basis = GrowthBasis.uniform(float(self.r_nm[-1]), n_basis)
+        self._phis = [self._phi(j) for j in range(self.basis.n)]
+        self.solves = self.jacobians = 0
+
+    def _phi(self, j: int) -> Callable[[np.ndarray], np.ndarray]:
+        return lambda rho: self.basis.matrix(rho)[:, j]
+
+    def grow(self, g, stop: Stop) -> GrowthResult:
+        """Grow q = t g (g on r_nm, or a function of rho) from t = 0 until ``stop``."""
+        if callable(g):
+            g_fn = g
+        else:
+            g_arr = np.asarray(g, dtype=float)
+
+            def g_fn(rho: np.ndarray) -> np.ndarray:
+                return np.interp(rho, self.r_nm, g_arr)
+        self.solves += 1
+        try:
+            return self.model.grow(g_fn, stop)
+        except GrowthConvergenceError as exc:
+            raise ForwardFailure(str(exc), exc.last_result) from exc
+
+    def solve_coeffs(self, coeffs: np.ndarray, initial: GrowthResult | None = None
+                     ) -> GrowthResult:
+        c = np.asarray(coeffs, dtype=float).copy()
+        self.solves += 1
+        try:
+            res = self.model.solve_fixed(lambda rho: self.basis.evaluate(c, rho), initial)
+        except GrowthConvergenceError as exc:
+            raise ForwardFailure(str(exc)) from exc
+        return GrowthResult(**{**res.__dict__, "coeffs": c})
+
+    def jacobian(self, state: GrowthResult) -> np.ndarray:
+        self.jacobians += 1
+        return self.model.sensitivity(state, self._phis)
+
+
+def required_on_area_radius(face: DeepFace, s_nm: np.ndarray, f_nm: np.ndarray,
+                            rho_nm: np.ndarray) -> np.ndarray:
+    """The required force f(s) of a meridian resampled at the face's area radii rho (the
+    meridian's s and the face's agree: the face is the meridian cut at the sphere)."""
+    return np.interp(face.arc_length_at_area_radius(rho_nm), np.asarray(s_nm, dtype=float),
+                     np.asarray(f_nm, dtype=float))
+
+
+def invert_deep(face: DeepFace, s_nm: np.ndarray, f_target_mpa: np.ndarray, params: Params, *,
+                n_grid: int = 161, n_basis: int = DEEP_N_BASIS,
+                options: DeepOptions = DeepOptions(),
+                inversion: InversionOptions | None = None,
+                progress: Callable[[str], None] | None = None) -> InversionResult:
+    """Growth profile q(rho) along the face whose normal traction matches the required
+    force f_target(s) (docs/model.md §12.9): Gauss-Newton of docs/model.md §8 on the deep
+    model. Returns the :class:`InversionResult` on the grid of rho (``r_nm``), its E_A, mass
+    budget and strain; the face's arc length of each grid point is
+    ``face.arc_length_at_area_radius(result.r_nm)``."""
+    if options.face not in ("slip", "bonded"):
+        raise ValueError(f"face={options.face!r}")
+    rho = np.linspace(0.0, float(face.area_radius_nm(face.length_nm)), n_grid)
+    f_rho = required_on_area_radius(face, s_nm, f_target_mpa, rho)
+    model = DeepForwardModel(face, params, rho, n_basis, options)
+    opts = inversion or InversionOptions(
+        n_basis=n_basis, check_reachability=False,
+        gauss_newton=GaussNewtonOptions(max_iterations=15, irls_rounds=0))
+    return invert(rho, f_rho, params, forward=model, options=opts, progress=progress)
+
+
+__all__ = ["DEEP_N_BASIS", "DeepForwardModel", "invert_deep", "required_on_area_radius"]

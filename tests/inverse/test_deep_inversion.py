@@ -1,0 +1,54 @@
+"""The growth profile along a membrane of any depth (docs/model.md §12.9): the deep model's
+Jacobian against finite differences of its solves, and a fit that recovers a known profile."""
+
+import numpy as np
+import pytest
+from tests.actin.deep_faces import gaussian_pit
+
+from endoforce.inverse.deep import DeepForwardModel, invert_deep
+from endoforce.params import Params
+
+P = Params()
+
+
+def _model(n_basis: int = 12) -> DeepForwardModel:
+    face = gaussian_pit(40.0)
+    rho = np.linspace(0.0, float(face.area_radius_nm(face.length_nm)), 161)
+    return DeepForwardModel(face, P, rho, n_basis)
+
+
+def test_jacobian_matches_finite_differences_of_the_solves():
+    """d f_sim / d c_j (tangent solve, then the spatial map with the sliding) against central
+    differences of two warm-started solves at c +- 1e-3 e_j, on a 40 nm pit: within 1e-2 of
+    the column's peak (measured 2e-8 and 1.1e-3: the second where the edge's samples move)."""
+    model = _model()
+    c = np.full(model.basis.n, 0.5)
+    c[:6] = 2.0
+    state = model.solve_coeffs(c)
+    J = model.jacobian(state)
+    for j in (1, 7):
+        e = np.zeros_like(c)
+        e[j] = 1e-3
+        fd = (model.solve_coeffs(c + e, state).f_sim_mpa
+              - model.solve_coeffs(c - e, state).f_sim_mpa) / 2e-3
+        assert np.max(np.abs(J[:, j] - fd)) < 1e-2 * np.max(np.abs(fd))
+
+
+@pytest.mark.slow
+def test_fit_recovers_a_known_growth_profile_on_a_pit_within_a_minute():
+    """The force of q(rho) = 3 / (1 + exp((rho - 35)/6)) on the 40 nm pit is the target:
+    the Gauss-Newton fit from the tanh start reaches E_A < 0.02 and q within 0.05 of the
+    known profile (measured E_A 0.0043, max |dq| 0.023), in under 60 s (measured 27 s on 2
+    shared cores)."""
+    model = _model()
+    face = model.model.face
+
+    def q_true(rho):
+        return 3.0 / (1.0 + np.exp((rho - 35.0) / 6.0))
+    target = model.model.solve_fixed(q_true)
+    s = face.arc_length_at_area_radius(model.r_nm)
+    fit = invert_deep(face, s, target.f_sim_mpa, P, n_grid=len(model.r_nm))
+    assert fit.E_A < 0.02
+    assert np.max(np.abs(fit.q - q_true(fit.r_nm))) < 0.05
+    assert fit.elapsed_s < 60.0
+    assert fit.budget is not None and fit.budget.added_volume_nm3 > 0
