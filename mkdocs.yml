@@ -102,6 +102,7 @@ nav:
       - Studies: studies.md
       - Referee's checks: referee.md
       - Membranes of any depth: anydepth.md
+      - The network at depth: deepnetwork.md
       - 3D inputs: surfaces.md
   - Tutorials: generated/tutorials
   - API reference:

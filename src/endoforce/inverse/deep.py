@@ -38,7 +38,8 @@ class DeepForwardModel:
                  n_basis: int = DEEP_N_BASIS, options: DeepOptions = DeepOptions()) -> None:
         self.model = DeepGrowthModel(face, params, options, r_nm=r_nm)
         self.r_nm = self.model.r_nm
-        self.basis = GrowthBasis.uniform(float(self.r_nm[-1]), n_basis)
+        # q along the whole face (the network covers it), compared on r_nm only
+        self.basis = GrowthBasis.uniform(self.model.rho_max_nm, n_basis)
         self._phis = [self._phi(j) for j in range(self.basis.n)]
         self.solves = self.jacobians = 0
 
@@ -84,7 +85,7 @@ def required_on_area_radius(face: DeepFace, s_nm: np.ndarray, f_nm: np.ndarray,
 
 
 def invert_deep(face: DeepFace, s_nm: np.ndarray, f_target_mpa: np.ndarray, params: Params, *,
-                n_grid: int = 161, n_basis: int = DEEP_N_BASIS,
+                s_max_nm: float | None = None, n_grid: int = 161, n_basis: int = DEEP_N_BASIS,
                 options: DeepOptions = DeepOptions(),
                 inversion: InversionOptions | None = None,
                 progress: Callable[[str], None] | None = None) -> InversionResult:
@@ -92,14 +93,20 @@ def invert_deep(face: DeepFace, s_nm: np.ndarray, f_target_mpa: np.ndarray, para
     force f_target(s) (docs/model.md §12.9): Gauss-Newton of docs/model.md §8 on the deep
     model. Returns the :class:`InversionResult` on the grid of rho (``r_nm``), its E_A, mass
     budget and strain; the face's arc length of each grid point is
-    ``face.arc_length_at_area_radius(result.r_nm)``."""
-    if options.face not in ("slip", "bonded"):
-        raise ValueError(f"face={options.face!r}")
-    rho = np.linspace(0.0, float(face.area_radius_nm(face.length_nm)), n_grid)
+    ``face.arc_length_at_area_radius(result.r_nm)``. ``s_max_nm`` (default: the whole face)
+    ends the compared part of the face: beyond a contact line the membrane lies on the wall,
+    which takes any push, so the required force there is not the membrane's to say; the
+    network still covers the whole face and grows there."""
+    s_end = face.length_nm if s_max_nm is None else min(float(s_max_nm), face.length_nm)
+    if not s_end > 0:
+        raise ValueError(f"s_max_nm={s_max_nm} must be positive")
+    rho = np.linspace(0.0, float(face.area_radius_nm(s_end)), n_grid)
     f_rho = required_on_area_radius(face, s_nm, f_target_mpa, rho)
     model = DeepForwardModel(face, params, rho, n_basis, options)
+    # the paper's tanh start on rho: nearly zero on a short face (its hole is at ~50 nm),
+    # where the fit's trust region (relative to max q) then cannot move (docs/deepnetwork.md)
     opts = inversion or InversionOptions(
-        n_basis=n_basis, check_reachability=False,
+        start="tanh", n_basis=n_basis, check_reachability=False,
         gauss_newton=GaussNewtonOptions(max_iterations=15, irls_rounds=0))
     return invert(rho, f_rho, params, forward=model, options=opts, progress=progress)
 
