@@ -130,7 +130,6 @@ class DeepBody:
         self._scratch = ngs.GridFunction(irs)
         self.free = self._free_dofs()
         self.volume_nm3 = float(ngs.Integrate(weight * self.dx, mesh))
-        self._factor = None
 
     # ------------------------------------------------------------------ dofs
     def _free_dofs(self) -> np.ndarray:
@@ -192,7 +191,6 @@ class DeepBody:
             else:
                 return None
             w, res, norm = trial, res_t, norm_t
-            self._factor = lu
             if norm < o.newton_rtol * scale:
                 return w, it
         return None
