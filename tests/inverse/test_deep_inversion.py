@@ -52,3 +52,24 @@ def test_fit_recovers_a_known_growth_profile_on_a_pit_within_a_minute():
     assert np.max(np.abs(fit.q - q_true(fit.r_nm))) < 0.05
     assert fit.elapsed_s < 60.0
     assert fit.budget is not None and fit.budget.added_volume_nm3 > 0
+
+
+def test_a_deep_fit_that_does_not_describe_the_force_is_stopped_not_converged():
+    """A fit whose steps converged but whose E_A exceeds DEEP_MAX_E_A (the forward 100 nm
+    shape of docs/deepnetwork.md: E_A 1.000, the fit never left its start) is stopped, with
+    the reason; a good one keeps its status."""
+    from dataclasses import dataclass
+
+    from endoforce.inverse.deep import DEEP_MAX_E_A, judged
+    from endoforce.results import Status
+
+    @dataclass(frozen=True)
+    class Fit:
+        E_A: float
+        status: Status
+        message: str
+
+    bad = judged(Fit(1.0, Status.CONVERGED, "converged in 1 step"))
+    assert bad.status == Status.STOPPED and "does not describe the required force" in bad.message
+    good = Fit(0.5 * DEEP_MAX_E_A, Status.CONVERGED, "ok")
+    assert judged(good) is good

@@ -13,6 +13,7 @@ grid); :func:`invert_deep` resamples it onto rho.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 
@@ -25,7 +26,11 @@ from endoforce.inverse.forward import ForwardFailure, GrowthBasis
 from endoforce.inverse.gauss_newton import GaussNewtonOptions
 from endoforce.inverse.inversion import InversionOptions, InversionResult, invert
 from endoforce.params import Params
+from endoforce.results import Status
 
+#: A deep fit whose normalised misfit E_A (docs/model.md §8) exceeds this describes less than
+#: half of the required force: it is reported stopped, never converged (the paper's fit: 0.027).
+DEEP_MAX_E_A = 0.5
 #: B-splines of q(rho) in a deep fit: fewer than the flat fit's 40 (a Jacobian costs one
 #: tangent solve and two face evaluations per function).
 DEEP_N_BASIS = 20
@@ -108,7 +113,18 @@ def invert_deep(face: DeepFace, s_nm: np.ndarray, f_target_mpa: np.ndarray, para
     opts = inversion or InversionOptions(
         start="tanh", n_basis=n_basis, check_reachability=False,
         gauss_newton=GaussNewtonOptions(max_iterations=15, irls_rounds=0))
-    return invert(rho, f_rho, params, forward=model, options=opts, progress=progress)
+    return judged(invert(rho, f_rho, params, forward=model, options=opts, progress=progress))
 
 
-__all__ = ["DEEP_N_BASIS", "DeepForwardModel", "invert_deep", "required_on_area_radius"]
+def judged(fit: InversionResult) -> InversionResult:
+    """``fit``, stopped with the reason when its E_A exceeds :data:`DEEP_MAX_E_A`: a fit that
+    did not move, or moved nowhere useful, is no fit, whatever its steps converged to."""
+    if fit.E_A > DEEP_MAX_E_A and str(fit.status) == "converged":
+        return replace(fit, status=Status.STOPPED, message=(
+            f"the growth does not describe the required force: E_A = {fit.E_A:.3g} > "
+            f"{DEEP_MAX_E_A:g} (docs/model.md §12.9); {fit.message}"))
+    return fit
+
+
+__all__ = ["DEEP_MAX_E_A", "DEEP_N_BASIS", "DeepForwardModel", "invert_deep", "judged",
+           "required_on_area_radius"]
