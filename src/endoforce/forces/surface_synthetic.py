@@ -231,3 +231,54 @@ def meridian_distance_nm(rho_nm, z_nm, r_nm, zm_nm) -> np.ndarray:
         gap = aq - t[..., None] * ab[None]
         out[start:start + DISTANCE_CHUNK] = np.sqrt(np.einsum("pij,pij->pi", gap, gap).min(1))
     return out.reshape(np.shape(rho_nm))
+
+
+def sliced_contours(r_nm, z_nm, offsets_nm, *, tilt_deg: float = 0.0,
+                    pose: SitePose | None = None, spacing_nm: float = 4.0,
+                    noise_nm: float = 0.0, seed: int = 0) -> list[np.ndarray]:
+    """The surface of revolution of a meridian cut by parallel planes, as a tomogram's stacked
+    slices are traced (docs/surfaces.md, "Known-answer data"): in the site's frame the planes
+    have the normal m = (0, cos t, sin t) (``tilt_deg`` = t: the axis leaves the slices' plane
+    by t) and lie at m . (x - x_pole) = d for each offset d in ``offsets_nm`` (d = 0 through
+    the pole). Each cut is the curve sin phi = (d' - m_z z) / (rho m_xy) over the meridian,
+    traced from one far end through its point nearest the axis to the other, points every
+    ``spacing_nm`` of its length, Gaussian noise ``noise_nm`` on each coordinate, placed by
+    ``pose``.
+
+    Returns
+    -------
+    list of (n, 3) arrays, world nm, one per offset that cuts the surface, in tracing order.
+
+    Raises
+    ------
+    ValueError
+        A plane cuts the surface in more than one curve (no single traced contour).
+    """
+    r, z = _checked_meridian(r_nm, z_nm)
+    r, z = (np.interp(np.linspace(0, 1, 8 * r.size), np.linspace(0, 1, r.size), v)
+            for v in (r, z))
+    t = np.radians(tilt_deg)
+    m_xy, m_z = np.cos(t), np.sin(t)
+    rng = np.random.default_rng(seed)
+    out = []
+    for d in np.atleast_1d(np.asarray(offsets_nm, float)) + m_z * z[0]:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            c = (d - m_z * z) / (r * m_xy)
+        ok = np.abs(c) <= 1.0
+        if ok.sum() < 2:
+            continue
+        if np.count_nonzero(np.diff(ok.astype(int)) == 1) + (not ok[0]) > 1:
+            raise ValueError(f"the plane at offset {d - m_z * z[0]:g} nm cuts the surface in "
+                             "more than one curve (a tube cut obliquely): use a smaller tilt or "
+                             "offset")
+        # phi measured from the plane's in-slice direction (the local y axis is m_xy's)
+        a = np.arccos(c[ok])
+        phi = np.concatenate([np.pi / 2 + a[::-1], np.pi / 2 - a])
+        rr, zz = np.concatenate([r[ok][::-1], r[ok]]), np.concatenate([z[ok][::-1], z[ok]])
+        pts = np.column_stack([rr * np.cos(phi), rr * np.sin(phi), zz])
+        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+        u = np.arange(rng.uniform(0.0, spacing_nm), s[-1], spacing_nm)
+        curve = np.column_stack([np.interp(u, s, pts[:, k]) for k in range(3)])
+        curve += noise_nm * rng.standard_normal(curve.shape)
+        out.append(curve if pose is None else pose.to_world(curve))
+    return out

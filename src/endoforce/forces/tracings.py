@@ -223,6 +223,12 @@ def _check_voxel(path: Path, voxel_nm: float | None) -> float:
 
 
 def _model2point_tracing(path: Path, voxel_nm: float | None) -> Tracing:
+    obj, cont, xyz = _model2point_points(path, voxel_nm)
+    return contours_to_tracing(path.stem, obj, cont, xyz, source=str(path))
+
+
+def _model2point_points(path: Path, voxel_nm: float | None
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     voxel = _check_voxel(path, voxel_nm)
     text = _read_text(path)
     try:
@@ -238,11 +244,16 @@ def _model2point_tracing(path: Path, voxel_nm: float | None) -> Tracing:
         raise ProfileError(f"{path}: expected 5 columns 'object contour x y z', "
                            f"found {data.shape[1]}")
     _finite(str(path), data[:, 2:5])
-    return contours_to_tracing(path.stem, data[:, 0], data[:, 1], data[:, 2:5] * voxel,
-                               source=str(path))
+    return data[:, 0], data[:, 1], data[:, 2:5] * voxel
 
 
 def _imod_tracing(path: Path, voxel_nm: float | None) -> Tracing:
+    obj, cont, xyz = _imod_points(path, voxel_nm)
+    return contours_to_tracing(path.stem, obj, cont, xyz, source=str(path))
+
+
+def _imod_points(path: Path, voxel_nm: float | None
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     from endoforce.forces.imod import ImodError, read_imod_points
 
     if voxel_nm is not None and (not np.isfinite(voxel_nm) or voxel_nm <= 0):
@@ -253,8 +264,22 @@ def _imod_tracing(path: Path, voxel_nm: float | None) -> Tracing:
     except ImodError as exc:
         raise ProfileError(f"{path}: {exc}") from exc
     _finite(str(path), xyz)
-    xyz = xyz * (1.0 if voxel_nm is None else voxel_nm)
-    return contours_to_tracing(path.stem, obj, cont, xyz, source=str(path))
+    return obj, cont, xyz * (1.0 if voxel_nm is None else voxel_nm)
+
+
+def read_contour_points(path: str | Path, voxel_nm: float | None = None
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The 3-D points of an IMOD tracing (model2point text or .mod), in nm, in tracing order:
+    (object ids, contour ids, xyz), with nothing projected away (the stacked slices of
+    :mod:`endoforce.forces.meridian.stacked`). ``voxel_nm`` as :func:`read_tracing`."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix in MODEL2POINT_SUFFIXES:
+        return _model2point_points(path, voxel_nm)
+    if suffix == ".mod":
+        return _imod_points(path, voxel_nm)
+    raise ProfileError(f"{path}: stacked slices are read from IMOD tracings (.txt/.pts "
+                       f"model2point or .mod), not {suffix!r}")
 
 
 def read_tracing(path: str | Path, voxel_nm: float | None = None) -> Tracing:

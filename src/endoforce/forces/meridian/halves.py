@@ -82,6 +82,9 @@ class MeridianHalf:
         scatter); None for a half that is not one side of a traced contour (a sector of 3-D
         points, whose axis is the site's).
     z_pole_nm : height of the pole in the half's frame (None: its first point's).
+    frame : the 3-D frame the half's points are in, shared with the other halves of it (the
+        stacked slices of one site, :mod:`endoforce.forces.meridian.stacked`): they share one
+        pole depth and the site's axis; None: the half's own frame.
     """
 
     profile_id: str
@@ -92,6 +95,7 @@ class MeridianHalf:
     depth_nm: float
     axis: ContourAxis | None = None
     z_pole_nm: float | None = None
+    frame: str | None = None
 
     @property
     def arc_length_nm(self) -> float:

@@ -54,13 +54,8 @@ from endoforce.forces.meridian.halves import (
     split_meridian_halves,
 )
 from endoforce.forces.meridian.quality import QUALITY_FACTOR, quality, site_quality
-from endoforce.forces.meridian.spline import (
-    KNOT_SPACING_NM,
-    PointSet,
-    fit_psi,
-    weighted_median,
-)
-from endoforce.forces.meridian.surface_fit import read_site_points, surface_sources
+from endoforce.forces.meridian.spline import KNOT_SPACING_NM, PointSet, fit_psi, weighted_median
+from endoforce.forces.meridian.stacked import read_site_points, surface_sources
 from endoforce.forces.profile import (
     ProfileSource,
     read_sources,
@@ -322,8 +317,7 @@ def load_meridians(sources: ProfileSource | Sequence[ProfileSource], *,
     """
     surfaces = surface_sources(sources)
     if surfaces:
-        name, sectors, asymmetry, scatter = read_site_points(surfaces, sources, voxel_nm)
-        skipped: list[SkippedContour] = []
+        name, sectors, asymmetry, scatter, skipped = read_site_points(surfaces, sources, voxel_nm)
         kept = screen_halves(sectors, skipped)
         if len(kept) < MIN_HALVES:
             reasons = "; ".join(str(s) for s in skipped) or "none skipped"
@@ -403,8 +397,10 @@ def fit_mean_meridian(halves: Sequence[MeridianHalf], *, weights: Sequence[float
     if weights is not None and len(weights) != len(halves):
         raise ValueError(f"{len(weights)} weights for {len(halves)} halves")
     ids = {pid: i for i, pid in enumerate(dict.fromkeys(h.profile_id for h in halves))}
+    frames = {f: i for i, f in enumerate(dict.fromkeys(h.frame for h in halves if h.frame))}
     points = [PointSet(h.r_nm, h.z_nm, h.s0_nm, ids[h.profile_id],
-                       -1 if h.side == "left" else 1, 1.0 if weights is None else float(w))
+                       -1 if h.side == "left" else 1, 1.0 if weights is None else float(w),
+                       frames.get(h.frame, -1))
               for h, w in zip(halves, weights or [1.0] * len(halves), strict=True)]
     if knot_spacing_nm is None:
         spacing = np.median(np.concatenate([np.hypot(np.diff(h.r_nm), np.diff(h.z_nm))

@@ -103,6 +103,9 @@ class PointSet:
     contour: int  # index of its contour (halves of one contour share an axis shift)
     side: int  # +1: r = x - x_axis; -1: r = x_axis - x
     weight: float = 1.0  # a bootstrap draw repeats a half: its count
+    # >= 0: the half's points are in one 3-D frame with the other halves of that frame (stacked
+    # slices): they share one pole depth, and no contour of it takes an axis shift
+    frame: int = -1
 
 
 @dataclass(frozen=True)
@@ -163,7 +166,8 @@ class _ContourCV:
             rows = fold == g
             Jg = J[rows]
             own = np.zeros(J.shape[1], bool)
-            own[p:] = np.any(Jg[:, p:] != 0, axis=0)
+            # the held-out halves' own nuisance (not a pole depth shared with the others')
+            own[p:] = np.any(Jg[:, p:] != 0, axis=0) & ~np.any(J[~rows, p:] != 0, axis=0)
             self.folds.append((Jg, d[rows], w[rows], Jw[rows].T @ Jg, Jw[rows].T @ d[rows],
                                own, contour[rows]))
 
@@ -251,7 +255,7 @@ def _fit_psi(halves: Sequence[PointSet], smoothing: float | None, knot_spacing_n
     # The mean meridian ends where half of the halves end: points far beyond only add parameters.
     s_cut = weighted_median([float(np.max(h.s0_nm)) for h in halves], [h.weight for h in halves])
     s_cut += max(TAIL_NM, TAIL_FRACTION * s_cut)
-    halves = [PointSet(h.r_nm[k], h.z_nm[k], h.s0_nm[k], h.contour, h.side, h.weight)
+    halves = [PointSet(h.r_nm[k], h.z_nm[k], h.s0_nm[k], h.contour, h.side, h.weight, h.frame)
               for h in halves for k in [h.s0_nm <= s_cut]]
     s_model = 1.05 * max(float(np.max(h.s0_nm)) for h in halves) + 5.0
     basis = Basis(s_model, knot_spacing_nm)
@@ -259,17 +263,23 @@ def _fit_psi(halves: Sequence[PointSet], smoothing: float | None, knot_spacing_n
     grid = h * np.arange(-int(round(MIRROR_NM / h)), int(np.ceil(s_model / h)) + 1)
     i0 = int(round(MIRROR_NM / h))
     B = basis.design(grid)
-    p, nh = basis.size, len(halves)
+    p = basis.size
     contours = sorted({hv.contour for hv in halves})
-    free = [k for k in contours if len({hv.side for hv in halves if hv.contour == k}) == 2]
-    col = {k: p + nh + j for j, k in enumerate(free)}
-    ntheta = p + nh + len(free)
+    free = [k for k in contours if len({hv.side for hv in halves if hv.contour == k}) == 2
+            and all(hv.frame < 0 for hv in halves if hv.contour == k)]
+    # one pole depth per half, or per frame for the halves of one (index into theta[p:])
+    keys = [("frame", hv.frame) if hv.frame >= 0 else ("half", i) for i, hv in enumerate(halves)]
+    pole_of = {k: j for j, k in enumerate(dict.fromkeys(keys))}
+    pole = np.array([pole_of[k] for k in keys])
+    npole = len(pole_of)
+    col = {k: p + npole + j for j, k in enumerate(free)}
+    ntheta = p + npole + len(free)
     Pt = np.zeros((ntheta, ntheta))
     Pt[:p, :p] = basis.P
 
     r0 = [hv.r_nm.astype(float) for hv in halves]
     z0 = [hv.z_nm.astype(float) for hv in halves]
-    half_of = np.concatenate([np.full(hv.r_nm.size, i) for i, hv in enumerate(halves)])
+    half_of = np.concatenate([np.full(hv.r_nm.size, pole[i]) for i, hv in enumerate(halves)])
     sign = np.concatenate([np.full(hv.r_nm.size, float(hv.side)) for hv in halves])
     shift_col = np.concatenate([np.full(hv.r_nm.size, col.get(hv.contour, -1))
                                 for hv in halves])
@@ -296,9 +306,11 @@ def _fit_psi(halves: Sequence[PointSet], smoothing: float | None, knot_spacing_n
     c = np.linalg.solve(A0 + 1e-2 * np.trace(A0) / np.trace(basis.P) * basis.P,
                         Bm.T @ np.concatenate(ang))
     model = Model(basis, grid, B, i0, c)
-    zp = np.array([np.median(zi - np.interp(si, grid, model.Z))
-                   for zi, si in zip(z0, np.split(s, np.cumsum([x.size for x in r0])[:-1]),
-                                     strict=True)])
+    zp = np.array([np.median(np.concatenate([zi - np.interp(si, grid, model.Z)
+                                             for zi, si, j in zip(z0, np.split(
+                                                 s, np.cumsum([x.size for x in r0])[:-1]),
+                                                 pole, strict=True) if j == g]))
+                   for g in range(npole)])
     theta = np.concatenate([c, zp, np.zeros(len(free))])
 
     def points(th: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -406,7 +418,7 @@ def _fit_psi(halves: Sequence[PointSet], smoothing: float | None, knot_spacing_n
     splits = np.cumsum([x.size for x in r0])[:-1]
     shifts = tuple(float(theta[col[k]]) if k in col else 0.0 for k in contours)
     return PsiFit(spline=basis.spline(theta[:p]), s_model_nm=float(grid[-1]),
-                  z_pole_nm=tuple(float(v) for v in theta[p:p + nh]),
+                  z_pole_nm=tuple(float(theta[p + j]) for j in pole),
                   axis_shift_nm=shifts, s_points_nm=tuple(np.split(s, splits)),
                   smoothing=float(lam), gcv=float(gcv) if smoothing is None else float("nan"),
                   edf=float(edf), rms_nm=float(np.sqrt(w @ (d * d) / n_eff)),

@@ -55,7 +55,7 @@ def sector_halves(xyz_nm: np.ndarray, source: str, axis: SiteAxis | None = None,
     axis = fit_site_axis(p, area_nm2=area_nm2) if axis is None else axis
     rho, zeta, phi = axis.coordinates(p)
     sector = axis.sectors(phi)
-    s0 = _arc_length_guess(rho, zeta)
+    s0 = arc_length_guess(rho, zeta)
     halves, scatter = [], []
     for k in range(N_SECTORS):
         ok = (sector == k) & np.isfinite(s0)
@@ -76,7 +76,7 @@ def sector_halves(xyz_nm: np.ndarray, source: str, axis: SiteAxis | None = None,
     return halves, axis, sc
 
 
-def _arc_length_guess(rho: np.ndarray, zeta: np.ndarray) -> np.ndarray:
+def arc_length_guess(rho: np.ndarray, zeta: np.ndarray) -> np.ndarray:
     """Each point's first-guess arc length from the pole along the pooled points (step 1)."""
     cell = np.floor(np.column_stack([rho, zeta]) / BIN_NM).astype(int)
     keys, inv = np.unique(cell, axis=0, return_inverse=True)
