@@ -187,10 +187,10 @@ def required_force(params: Params | None = None, *,
                    membrane_form: str = "full", fm_from: str = "gaussian",
                    poly_fit_max_nm: float = PSI_FIT_MAX_NM, spring_comparison: bool = False,
                    coat: str = "auto", force_direction: str = "normal",
-                   coat_along: str = "arc", profile_fit: str = "auto",
+                   coat_along: str = "arc", profile_fit: str = "auto", slices: str = "auto",
                    include_membrane: bool = True, include_coat: bool = True, bands: int = 0,
                    seed: int = 0, wall_options: dict[str, Any] | None = None,
-                   progress: Progress = quiet) -> ForcesResult:
+                   progress: Progress = quiet, slice_nm: float | None = None) -> ForcesResult:
     """Required actin force on a membrane (docs/model.md §2–6, §12): what ``endoforce
     forces`` computes, and studies and sites with it.
 
@@ -214,6 +214,8 @@ def required_force(params: Params | None = None, *,
         docs/model.md §2; graphs only), "spline" (the arc-length smoothing spline of §12.1,
         any depth) or "auto" (spline when a contour folds back or the mean profile is steeper
         than :data:`AUTO_MAX_SLOPE`, else gaussian).
+    slices, slice_nm : IMOD contours as "stacked" slices (3-D points of one surface), each a cut
+        "through-axis", or "auto"; one slice's thickness, nm (forces.meridian.stacked).
     include_membrane, include_coat : f_M and f_CGP in the balance (the paper's spring-bed
         figures leave both out).
     bands : bootstrap draws over the halves for 5-95 % bands of F_A and F_axial (0: none).
@@ -239,6 +241,9 @@ def required_force(params: Params | None = None, *,
         graph = None
         if profiles:
             progress(f"reading {len(profiles)} profile file(s), selection {selection or 'all'}")
+            from endoforce.forces.meridian.stacked import resolve_slices
+
+            profiles = resolve_slices(profiles, voxel_nm, slices, slice_nm)
             graph = graph_profiles(profiles, voxel_nm, selection, profile_fit)
         if profiles and graph is None:
             balance, fit, band, sides = _meridian_forces(params, profiles, selection, voxel_nm,
@@ -395,12 +400,10 @@ def graph_profiles(profiles: Sequence[Any], voxel_nm: float | None, selection: s
     is a graph, or the mean profile is too steep for a graph)."""
     from endoforce.choices import PROFILE_FITS
     from endoforce.forces.meridian.halves import OVERHANG
-    from endoforce.forces.meridian.ingest import load_profiles
+    from endoforce.forces.meridian.ingest import load_profiles, surface_sources
 
     if profile_fit not in PROFILE_FITS:
         raise ValueError(f"profile_fit={profile_fit!r} is not one of {', '.join(PROFILE_FITS)}")
-    from endoforce.forces.meridian.ingest import surface_sources
-
     if profile_fit == "spline" or surface_sources(list(profiles)):
         return None  # a mask or mesh is 3-D points: the meridian of §12.1
     try:

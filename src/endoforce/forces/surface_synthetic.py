@@ -267,7 +267,7 @@ def sliced_contours(r_nm, z_nm, offsets_nm, *, tilt_deg: float = 0.0,
         ok = np.abs(c) <= 1.0
         if ok.sum() < 2:
             continue
-        if np.count_nonzero(np.diff(ok.astype(int)) == 1) + (not ok[0]) > 1:
+        if np.count_nonzero(np.diff(ok.astype(int)) == 1) + int(ok[0]) > 1:
             raise ValueError(f"the plane at offset {d - m_z * z[0]:g} nm cuts the surface in "
                              "more than one curve (a tube cut obliquely): use a smaller tilt or "
                              "offset")

@@ -297,6 +297,8 @@ def _fit_psi(halves: Sequence[PointSet], smoothing: float | None, knot_spacing_n
         rr = np.concatenate([[0.0], rs])
         zz = np.concatenate([[zs[0]], zs])
         ss = np.concatenate([[0.0], hv.s0_nm])
+        if hv.frame >= 0:  # a slice off the axis starts where it was traced, not at the pole
+            rr, zz, ss = rr[1:], zz[1:], ss[1:]
         a = np.unwrap(np.arctan2(np.diff(zz), np.diff(rr)))
         ok = np.diff(ss) > 0
         s_mid.append(0.5 * (ss[1:] + ss[:-1])[ok])

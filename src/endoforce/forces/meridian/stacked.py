@@ -14,11 +14,11 @@ of the tracing, in nm: the slice index times the voxel size, or a slice thicknes
    Every point of a surface of revolution lies on the meridian at (rho, h), whatever slice it
    was traced in, so an off-axis slice's points fall on the meridian from rho = d outward.
 3. **Halves from each contour's order**: a contour is split at its point closest to the axis;
-   each half runs outward in tracing order. Its first-guess arc length is the pooled points'
-   arc length from the pole (:func:`~endoforce.forces.meridian.surface_fit.arc_length_guess`)
-   at its first point plus its own (smoothed) chord length from there: the contour's order is
-   what a point cloud lacks, and it keeps a half on its branch where the walls of a narrow pit
-   come close.
+   each half runs outward in tracing order. Its first-guess arc length is that of the nearest
+   point of the slice nearest the axis (whose closest point is the site's pole; arc length from
+   there along its smoothed halves) plus its own smoothed chord length from there: the
+   contours' order is what a point cloud lacks, and it joins sparse points (a tracing's points
+   are often 10 nm apart) and keeps a half on its branch where the walls of a pit come close.
 4. **One psi(s)** through all halves (:func:`~endoforce.forces.meridian.ingest.
    fit_mean_meridian`), the halves of one site in one frame (``MeridianHalf.frame``): one pole
    depth for all, no axis shift per contour (the axis is the site's). Sectors are not pooled:
@@ -37,13 +37,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from endoforce.forces.meridian import surface_fit
-from endoforce.forces.meridian.axis import SiteAxis, scatter_nm
+from endoforce.forces.meridian.axis import SiteAxis, resample, scatter_nm
 from endoforce.forces.meridian.halves import MeridianHalf
 from endoforce.forces.meridian.psi_model import smoothed
 from endoforce.forces.meridian.slice_axis import fit_slice_axis
-from endoforce.forces.meridian.surface_fit import FAR_FRACTION, POLE_RADIUS_NM
+from endoforce.forces.meridian.surface_fit import FAR_FRACTION
 from endoforce.forces.tracings import (
     MIN_CONTOUR_POINTS,
     MODEL2POINT_SUFFIXES,
@@ -179,7 +180,13 @@ def resolve_slices(sources: Any, voxel_nm: float | None, slices: str = "auto",
         if not imod or slices == "through-axis":
             out.append(item)
             continue
-        stack = read_stacked(item, voxel_nm, slice_nm)
+        try:
+            stack = read_stacked(item, voxel_nm, slice_nm)
+        except ProfileError:
+            if slices == "stacked":
+                raise
+            out.append(item)  # no open contour: the rings of the through-axis reader
+            continue
         stacked, why = (True, "asked for (slices='stacked')") if slices == "stacked" \
             else choose_slices(stack)
         out.append(StackedSlices(stack.source, stack.names, stack.contours, slice_nm,
@@ -194,12 +201,22 @@ def stacked_halves(stack: StackedSlices, axis: SiteAxis | None = None
                    ) -> tuple[list[MeridianHalf], SiteAxis, float, list[SkippedContour]]:
     """The halves of stacked slices (module docstring steps 1-3), the site's axis, the
     tracing's own scatter (median over contours, nm) and the halves left out with reasons."""
-    pts = np.concatenate(stack.contours)
     axis = fit_slice_axis(stack.contours) if axis is None else axis
-    rho, h, _ = axis.coordinates(pts)
-    s_all = surface_fit.arc_length_guess(rho, h)
-    near = rho <= POLE_RADIUS_NM
-    z_pole = float(np.median(np.sort(h[near])[:3])) if np.any(near) else float(np.min(h))
+    rz = [axis.coordinates(c)[:2] for c in stack.contours]
+    # the slice nearest the axis: its pole is the site's, its arc length the first guess's
+    ref = int(np.argmin([float(np.min(r)) for r, _ in rz]))
+    k = int(np.argmin(rz[ref][0]))
+    z_pole = float(rz[ref][1][k])
+    guide = []
+    for idx in (np.arange(k, -1, -1), np.arange(k, len(rz[ref][0]))):
+        r, z = resample(*smoothed(rz[ref][0][idx], rz[ref][1][idx]), 1.0)
+        guide.append(np.column_stack([r, z, r[0] + np.concatenate(
+            [[0.0], np.cumsum(np.hypot(np.diff(r), np.diff(z)))])]))
+    guide = np.concatenate(guide)
+    tree = cKDTree(guide[:, :2])
+    rho = np.concatenate([r for r, _ in rz])
+    h = np.concatenate([z for _, z in rz])
+    s_all = guide[tree.query(np.column_stack([rho, h]))[1], 2]
     bounds = np.cumsum([0] + [len(c) for c in stack.contours])
     halves, skipped, noise = [], [], []
     for i, (name, c) in enumerate(zip(stack.names, stack.contours, strict=True)):
@@ -213,10 +230,6 @@ def stacked_halves(stack: StackedSlices, axis: SiteAxis | None = None
                 skipped.append(SkippedContour(f"{name} ({side} half)",
                                               f"only {idx.size} points beyond its point "
                                               f"closest to the axis (rho {r[k]:.1f} nm)"))
-                continue
-            if not np.isfinite(s_c[idx[0]]):
-                skipped.append(SkippedContour(f"{name} ({side} half)", "not joined to the "
-                                              "site's other points on the meridian plane"))
                 continue
             rs, zs = smoothed(r[idx], z[idx])
             s0 = s_c[idx[0]] + np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(rs),

@@ -1,0 +1,113 @@
+"""Stacked slices -> one meridian in space (docs/model.md §12.1 "Stacked slices"): surfaces of
+revolution of a known meridian (a forward-solver shape, a U-shaped pit) cut by parallel planes
+off the axis, the axis tilted out of the slices, with noise, written as IMOD model2point text
+and read back through the slice axis fit (forces.meridian.slice_axis) and the stacked halves
+(forces.meridian.stacked)."""
+
+import numpy as np
+import pytest
+
+from endoforce.forces.coat import Coat
+from endoforce.forces.meridian.ingest import load_meridians
+from endoforce.forces.meridian.stacked import (
+    StackedSlices,
+    choose_slices,
+    read_stacked,
+    resolve_slices,
+)
+from endoforce.forces.stage import required_force
+from endoforce.forces.surface_synthetic import SitePose, sliced_contours, u_pit_meridian
+from endoforce.forces.tracings import ProfileError
+from endoforce.params import Params
+from endoforce.shapes.continuation import continuation
+from endoforce.shapes.forward import ForwardProblem
+from endoforce.shapes.loads import ActinLoad
+
+POSE = SitePose.tilted((400.0, 300.0, 120.0), 25.0, 40.0)
+VOXEL_NM = 1.3
+KB = Params().kappa_B
+COATED = Params(sigma=0.02, P0=0.0, kappa_CGP=2.5 * KB, H0=0.02, gamma=0.2,
+                s0=float(np.sqrt(2e4 / np.pi)))
+
+
+def _write(contours, path, voxel_nm=VOXEL_NM):
+    """The contours as IMOD model2point text (object contour x y z, voxels)."""
+    rows = [np.column_stack([np.ones(len(c)), np.full(len(c), i + 1), c / voxel_nm])
+            for i, c in enumerate(contours)]
+    np.savetxt(path, np.concatenate(rows), fmt=["%d", "%d", "%.3f", "%.3f", "%.3f"])
+    return path
+
+
+def test_off_axis_slices_of_a_pit_give_its_meridian():
+    """A U-pit 100 nm deep, tube radius R = 20 nm, cut at 0..0.8 R, axis 10 degrees out of the
+    slices, 0.5 nm noise. Measured: depth 99.94 nm, tube radius 20.00 nm, rms 0.51 nm,
+    asymmetry 0.55 nm (scatter 0.53 nm)."""
+    r, z = u_pit_meridian(depth_nm=100.0, radius_nm=20.0, shoulder_nm=20.0, far_nm=150.0)
+    cs = sliced_contours(r, z, np.linspace(0.0, 0.8, 9) * 20.0, tilt_deg=10.0, pose=POSE,
+                         spacing_nm=3.0, noise_nm=0.5)
+    stack = StackedSlices("pit", tuple(f"pit:obj1:c{i}" for i in range(len(cs))), tuple(cs))
+    assert choose_slices(stack)[0]
+    mean = load_meridians([stack]).mean()
+    assert str(mean.status) == "converged", mean.message
+    m = mean.meridian
+    assert m.depth_nm == pytest.approx(100.0, abs=1.0)
+    wall = (m.z_nm - m.z_nm[0] > 40.0) & (m.z_nm - m.z_nm[0] < 60.0)
+    assert np.median(m.r_nm[wall]) == pytest.approx(20.0, abs=0.5)
+    assert mean.rms_residual_nm < 2 * 0.5 and mean.asymmetry_nm < 3 * 0.5
+
+
+def test_a_tilted_plane_through_a_tube_is_refused_as_one_contour():
+    r, z = u_pit_meridian(depth_nm=100.0, radius_nm=20.0, shoulder_nm=20.0, far_nm=150.0)
+    with pytest.raises(ValueError, match="more than one curve"):
+        sliced_contours(r, z, [0.0], tilt_deg=30.0)
+
+
+@pytest.mark.slow
+def test_stacked_slices_of_a_forward_shape_give_back_its_force(tmp_path):
+    """The coated forward shape of tests/validation/test_closed_loop.py at ~120 nm, sliced at
+    0..0.8 of its radius at half depth, axis 8 degrees out of the slices, 0.5 nm noise,
+    through ``required_force`` (slices auto -> stacked). Measured: F_axial_res -7.0 vs ... pN."""
+    problem = ForwardProblem(kappa_B=COATED.kappa_B, lambda_far=COATED.sigma, P0=0.0,
+                             coat=Coat.from_params(COATED, along="area"),
+                             load=ActinLoad(area_nm2=2e3))
+    sol = continuation(problem, [20, 40, 60, 80, 100, 120], control="arclength").nearest(120)
+    m = sol.meridian
+    keep = m.r_nm <= 300.0
+    r, z = m.r_nm[keep], m.z_nm[keep] - m.z_nm[keep][-1]
+    radius = float(r[np.argmax(z > 0.5 * z[0])])
+    cs = sliced_contours(r, z, np.linspace(0.0, 0.8, 9) * radius, tilt_deg=8.0, pose=POSE,
+                         spacing_nm=3.0, noise_nm=0.5, seed=2)
+    path = _write(cs, tmp_path / "slices.txt")
+    assert isinstance(resolve_slices([path], VOXEL_NM)[0], StackedSlices)
+    run = required_force(COATED, profiles=[path], voxel_nm=VOXEL_NM, wall="none", coat="full",
+                         coat_along="area", force_direction="normal")
+    s = run.summary()
+    assert s["forces_status"] == "converged", s.get("profile_fit_message")
+    assert s["depth_nm"] == pytest.approx(-z[0], rel=0.02)  # to the traced far field
+    assert s["F_axial_res_pN"] == pytest.approx(sol.F_axial_pN, rel=0.05)
+    # the same file through the axis: each slice a cut through it, shallower off the axis
+    through = required_force(COATED, profiles=[path], voxel_nm=VOXEL_NM, wall="none",
+                             coat="full", coat_along="area", slices="through-axis")
+    assert through.summary()["depth_nm"] < s["depth_nm"]
+
+
+def test_slices_choice_and_its_errors(tmp_path):
+    r, z = u_pit_meridian(depth_nm=60.0, radius_nm=20.0, shoulder_nm=20.0, far_nm=150.0)
+    cs = sliced_contours(r, z, [0.0, 5.0, 10.0], spacing_nm=3.0)
+    path = _write(cs, tmp_path / "three.txt")
+    assert choose_slices(read_stacked(path, VOXEL_NM))[0]
+    # one slice: through the axis
+    one = _write(cs[:1], tmp_path / "one.txt")
+    assert resolve_slices([one], VOXEL_NM) == [one]
+    assert resolve_slices([path], VOXEL_NM, "through-axis") == [path]
+    # a slice thickness of its own scales the third column only
+    thick = read_stacked(path, VOXEL_NM, slice_nm=2 * VOXEL_NM)
+    plain = read_stacked(path, VOXEL_NM)
+    assert thick.contours[0][:, :2] == pytest.approx(plain.contours[0][:, :2])
+    assert thick.contours[0][:, 2] == pytest.approx(2 * plain.contours[0][:, 2])
+    with pytest.raises(ValueError, match="not one of"):
+        resolve_slices([path], VOXEL_NM, "sideways")
+    with pytest.raises(ProfileError, match="slice thickness"):
+        read_stacked(path, VOXEL_NM, slice_nm=-1.0)
+    with pytest.raises(ProfileError, match="stacked slices"):
+        resolve_slices([one], VOXEL_NM, "through-axis", slice_nm=2.0)
