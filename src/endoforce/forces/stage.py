@@ -212,8 +212,9 @@ def required_force(params: Params | None = None, *,
         coat model the full set's balance resolved.
     profile_fit : how traced halves become the membrane: "gaussian" (the paper's fit of
         docs/model.md §2; graphs only), "spline" (the arc-length smoothing spline of §12.1,
-        any depth) or "auto" (spline when a contour folds back or the mean profile is steeper
-        than :data:`AUTO_MAX_SLOPE`, else gaussian).
+        any depth) or "auto" (spline when a contour folds back, the mean profile is steeper
+        than :data:`AUTO_MAX_SLOPE` or the Gaussian does not describe the points, else
+        gaussian).
     slices, slice_nm : IMOD contours as "stacked" slices (3-D points of one surface), each a cut
         "through-axis", or "auto"; one slice's thickness, nm (forces.meridian.stacked).
     include_membrane, include_coat : f_M and f_CGP in the balance (the paper's spring-bed
@@ -399,6 +400,7 @@ def graph_profiles(profiles: Sequence[Any], voxel_nm: float | None, selection: s
     when the spline of §12.1 is to be used ("spline"; or "auto" and a contour folds back, none
     is a graph, or the mean profile is too steep for a graph)."""
     from endoforce.choices import PROFILE_FITS
+    from endoforce.forces.graph_rule import gaussian_describes, steepest_slope
     from endoforce.forces.meridian.halves import OVERHANG
     from endoforce.forces.meridian.ingest import load_profiles, surface_sources
 
@@ -415,14 +417,11 @@ def graph_profiles(profiles: Sequence[Any], voxel_nm: float | None, selection: s
     if profile_fit == "auto" and any(OVERHANG in s.reason for s in pset.skipped):
         return None
     mean = pset.gaussian()
-    if profile_fit == "auto" and _steepest_slope(mean) > AUTO_MAX_SLOPE:
+    # the Gaussian only where it describes the data (forces.graph_rule, docs/model.md §12.1)
+    if profile_fit == "auto" and (steepest_slope(mean) > AUTO_MAX_SLOPE
+                                  or not gaussian_describes(mean, pset)[0]):
         return None
     return pset, mean
-
-
-def _steepest_slope(mean: Any) -> float:
-    """Largest |dw/dr| of a mean profile (docs/model.md §2 step 3)."""
-    return float(np.max(np.abs(np.gradient(mean.w_nm, mean.r_nm))))
 
 
 def _graph_shapes(params: Params, mean: Any, fm_from: str, poly_fit_max_nm: float) -> tuple:
