@@ -7,9 +7,11 @@ and read back through the slice axis fit (forces.meridian.slice_axis) and the st
 import numpy as np
 import pytest
 
+from endoforce.app.cli_options import SlicesChoice
 from endoforce.forces.coat import Coat
 from endoforce.forces.meridian.ingest import load_meridians
 from endoforce.forces.meridian.stacked import (
+    SLICE_MODES,
     StackedSlices,
     choose_slices,
     read_stacked,
@@ -105,6 +107,7 @@ def test_slices_choice_and_its_errors(tmp_path):
     plain = read_stacked(path, VOXEL_NM)
     assert thick.contours[0][:, :2] == pytest.approx(plain.contours[0][:, :2])
     assert thick.contours[0][:, 2] == pytest.approx(2 * plain.contours[0][:, 2])
+    assert [c.value for c in SlicesChoice] == list(SLICE_MODES)  # the CLI's choices
     with pytest.raises(ValueError, match="not one of"):
         resolve_slices([path], VOXEL_NM, "sideways")
     with pytest.raises(ProfileError, match="slice thickness"):

@@ -16,6 +16,7 @@ import typer
 from rich.console import Console
 from rich.markup import escape
 
+from endoforce.app import cli_options as opt
 from endoforce.app.cli_options import (  # noqa: F401 (the option types of the commands below)
     BandsOpt,
     BaseChoice,
@@ -137,9 +138,10 @@ def forces(
     out: OutOpt = Path("endoforce-out"),
     wall: ForcesWallOpt = ForcesWallChoice.continuum,
     profiles: ProfilesOpt = None,
-    selection: Annotated[str | None, typer.Option(
-        help="Named selection of halves: all, outlier_rejection, symmetric_selection.")] = None,
+    selection: opt.SelectionOpt = None,
     voxel_nm: VoxelOpt = None,
+    slices: opt.SlicesOpt = opt.SlicesChoice.auto,
+    slice_nm: opt.SliceNmOpt = None,
     coat: CoatOpt = CoatChoice.auto,
     force_direction: DirectionOpt = DirectionChoice.normal,
     coat_along: CoatAlongOpt = CoatAlongChoice.arc,
@@ -148,20 +150,16 @@ def forces(
     seed: SeedOpt = 0,
     membrane_form: MembraneFormOpt = MembraneFormChoice.full,
     fm_from: FMSourceOpt = FMSource.gaussian,
-    poly_fit_max_nm: Annotated[float, typer.Option(
-        help="Fit range of the psi(s) polynomial, nm.")] = PSI_FIT_MAX_NM,
+    poly_fit_max_nm: opt.PolyFitOpt = PSI_FIT_MAX_NM,
     vtk: VtkOpt = False,
     figures: FiguresOpt = True,
     set_: SetOpt = None,
     params_file: ParamsFileOpt = None,
 ) -> None:
     """Required actin force, R_W, F_A and F_axial from the membrane profile (docs/model.md
-    §2-6, §12).
-
-    Writes summary.json, forces.csv (r_nm, f_A_mpa, f_W_mpa, f_M_mpa, f_CGP_mpa, P0_mpa, and
-    s_nm, z_nm, f_A_n_mpa, f_A_z_mpa, ...; rows along the arc length s for membranes that
-    fold back) and the figures (not with --no-figures) into --out.
-    """
+    §2-6, §12). Writes summary.json, forces.csv (r_nm, f_A_mpa, f_W_mpa, f_M_mpa, f_CGP_mpa,
+    P0_mpa, and s_nm, z_nm, f_A_n_mpa, f_A_z_mpa, ...; rows along the arc length s for
+    membranes that fold back) and the figures (not with --no-figures) into --out."""
     params = _guarded(load_params, set_, params_file)
     with _beside(figures, processes=2):
         from endoforce.app.stages import forces as forces_stage
@@ -170,6 +168,7 @@ def forces(
                  voxel_nm=voxel_nm, wall=wall.value, membrane_form=membrane_form.value,
                  coat=coat.value, force_direction=force_direction.value,
                  coat_along=coat_along.value, profile_fit=profile_fit.value, bands=bands,
+                 slices=slices.value, slice_nm=slice_nm,
                  seed=seed, fm_from=fm_from.value, poly_fit_max_nm=poly_fit_max_nm,
                  out_dir=out, vtk=vtk, figures=figures, progress=_log)
     console.print(f"[green]wrote[/] {escape(str(out))}/summary.json, forces.csv"

@@ -116,8 +116,22 @@ ProfilesOpt = Annotated[list[Path] | None, typer.Option(
                        "(A, beta).")]
 ProfileFitOpt = Annotated[ProfileFitChoice, typer.Option(
     help="Traced halves -> membrane: gaussian (the paper's fit, graphs only), spline (the "
-         "arc-length smoothing spline, any depth) or auto (spline when a contour folds back "
-         "or the mean profile is steeper than |dw/dr| = 2).")]
+         "arc-length smoothing spline, any depth) or auto (spline when a contour folds back, "
+         "the mean profile is steeper than |dw/dr| = 2 or the Gaussian leaves over 1.5x the "
+         "spline's rms about the points).")]
+#: How IMOD contours are read (endoforce.forces.meridian.stacked.SLICE_MODES; tests/test_cli.py
+#: checks that the two agree).
+SlicesChoice = _choices("SlicesChoice", "auto", "stacked", "through-axis")
+SlicesOpt = Annotated[SlicesChoice, typer.Option(
+    help="IMOD contours: stacked (parallel slices as 3-D points of one surface, the axis "
+         "fitted in space), through-axis (each contour a cut through the axis) or auto "
+         "(stacked when the open contours lie in parallel planes at 3 or more offsets).")]
+SliceNmOpt = Annotated[float | None, typer.Option(
+    help="Thickness of one slice (the model's third coordinate), nm, for stacked slices. "
+         "Default: the voxel size.")]
+SelectionOpt = Annotated[str | None, typer.Option(
+    help="Named selection of halves: all, outlier_rejection, symmetric_selection.")]
+PolyFitOpt = Annotated[float, typer.Option(help="Fit range of the psi(s) polynomial, nm.")]
 MembraneFormOpt = Annotated[MembraneFormChoice, typer.Option(
     help="f_M: full shape equation, or the paper's eq. 2 without the Gaussian-curvature "
          "term.")]

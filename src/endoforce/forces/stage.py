@@ -244,7 +244,8 @@ def required_force(params: Params | None = None, *,
             progress(f"reading {len(profiles)} profile file(s), selection {selection or 'all'}")
             from endoforce.forces.meridian.stacked import resolve_slices
 
-            profiles = resolve_slices(profiles, voxel_nm, slices, slice_nm)
+            profiles = resolve_slices(profiles, voxel_nm, "through-axis" if profile_fit ==
+                                      "gaussian" else slices, slice_nm, progress)
             graph = graph_profiles(profiles, voxel_nm, selection, profile_fit)
         if profiles and graph is None:
             balance, fit, band, sides = _meridian_forces(params, profiles, selection, voxel_nm,

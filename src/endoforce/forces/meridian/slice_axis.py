@@ -36,7 +36,7 @@ from endoforce.forces.meridian.axis import (
 from endoforce.forces.meridian.halves import END_FRACTION
 
 #: Most Nelder-Mead searches of the axis, each from the last one's best (:func:`fit_slice_axis`).
-RESTARTS = 6
+RESTARTS = 3
 
 
 def _chord_guess(contours: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray, int]:

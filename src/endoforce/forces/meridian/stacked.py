@@ -26,8 +26,9 @@ of the tracing, in nm: the slice index times the voxel size, or a slice thicknes
    its closest point at one), which a sector's curve averages into a shape no slice has.
 
 Which path a tracing takes (:func:`choose_slices`): stacked when its open contours lie in
-parallel planes at :data:`MIN_SLICES` or more distinct offsets; else each contour is a cut
-through the axis (:func:`~endoforce.forces.tracings.contours_to_tracing`).
+parallel planes at :data:`MIN_SLICES` or more distinct offsets and fall on one meridian about
+the axis fitted to them; else each contour is a cut through the axis
+(:func:`~endoforce.forces.tracings.contours_to_tracing`).
 """
 
 from __future__ import annotations
@@ -40,9 +41,10 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from endoforce.forces.meridian import surface_fit
-from endoforce.forces.meridian.axis import SiteAxis, resample, scatter_nm
+from endoforce.forces.meridian.axis import SCATTER_FLOOR_NM, SiteAxis, resample, scatter_nm
 from endoforce.forces.meridian.halves import MeridianHalf
 from endoforce.forces.meridian.psi_model import smoothed
+from endoforce.forces.meridian.quality import QUALITY_FACTOR
 from endoforce.forces.meridian.slice_axis import fit_slice_axis
 from endoforce.forces.meridian.surface_fit import FAR_FRACTION
 from endoforce.forces.tracings import (
@@ -53,6 +55,7 @@ from endoforce.forces.tracings import (
     _is_closed,
     read_contour_points,
 )
+from endoforce.results import Progress, quiet
 
 #: How a tracing's contours are read: ``auto`` (:func:`choose_slices`), ``stacked`` (3-D points
 #: of one surface) or ``through-axis`` (each contour a cut through the axis).
@@ -82,6 +85,7 @@ class StackedSlices:
     slice_nm : the thickness given to one unit of the third column (None: the voxel size).
     skipped : contours left out (too few points, rings), with their reasons.
     reason : why the tracing is read as stacked slices, in words.
+    axis : the site's axis fitted to the slices (:func:`choose_slices` fits it; None: not yet).
     """
 
     source: str
@@ -90,6 +94,7 @@ class StackedSlices:
     slice_nm: float | None = None
     skipped: tuple[SkippedContour, ...] = ()
     reason: str = ""
+    axis: SiteAxis | None = None
 
     def __str__(self) -> str:
         return self.source
@@ -140,36 +145,64 @@ def slice_planes(contours: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarr
     return normal, offsets, rms
 
 
-def choose_slices(stack: StackedSlices) -> tuple[bool, str]:
-    """Whether ``auto`` reads a tracing as stacked slices, and why (module docstring): its
-    open contours lie in parallel planes (each within :data:`PLANE_RMS_FRACTION` of its
-    extent of the common plane) at :data:`MIN_SLICES` or more distinct offsets (apart by more
-    than :data:`GAP_FACTOR` times the contours' rms distance from their planes). Parallel
-    slices at several offsets are sections of one surface, of which one at most passes through
-    the axis; contours in one plane, or in planes turned about the axis, are cuts through it."""
+def choose_slices(stack: StackedSlices) -> tuple[bool, str, SiteAxis | None]:
+    """Whether ``auto`` reads a tracing as stacked slices, why, and the axis fitted to them
+    (module docstring): its open contours lie in parallel planes (each within
+    :data:`PLANE_RMS_FRACTION` of its extent of the common plane) at :data:`MIN_SLICES` or
+    more distinct offsets (apart by more than :data:`GAP_FACTOR` times the contours' rms
+    distance from their planes), and on the axis fitted to them in space the slices fall on one
+    meridian as cuts through a surface of revolution do: their distance from one another
+    (the axis fit's asymmetry) within :data:`~endoforce.forces.meridian.quality.QUALITY_FACTOR`
+    times the tracing's scatter. Parallel slices at several offsets are sections of one
+    surface, of which one at most passes through the axis; contours in one plane, or in planes
+    turned about the axis, are cuts through it; slices that no surface of revolution explains
+    are read as cuts through the axis too, and the meridian's quality then says how far one
+    meridian describes them."""
     if len(stack.contours) < MIN_SLICES:
         return False, (f"{len(stack.contours)} open contour(s): under {MIN_SLICES}, each is "
-                       "taken as a cut through the axis")
+                       "taken as a cut through the axis"), None
     _, offsets, rms = slice_planes(stack.contours)
     extent = np.array([float(np.max(np.ptp(c, axis=0))) for c in stack.contours])
     bent = rms > PLANE_RMS_FRACTION * extent
     if np.any(bent):
         return False, (f"{int(bent.sum())} of {len(rms)} contours are not in planes parallel "
-                       "to the others: cuts through the axis")
+                       "to the others: cuts through the axis"), None
     gap = max(GAP_FACTOR * float(np.max(rms)), MIN_GAP_NM)
     distinct = 1 + int(np.sum(np.diff(np.sort(offsets)) > gap))
     if distinct < MIN_SLICES:
         return False, (f"the contours lie in {distinct} parallel slice(s): under "
-                       f"{MIN_SLICES}, each is taken as a cut through the axis")
-    return True, (f"{len(offsets)} open contours in {distinct} parallel slices spanning "
-                  f"{np.ptp(offsets):.1f} nm: 3-D points of one surface")
+                       f"{MIN_SLICES}, each is taken as a cut through the axis"), None
+    where = (f"{len(offsets)} open contours in {distinct} parallel slices over "
+             f"{np.ptp(offsets):.1f} nm")
+    try:
+        axis = fit_slice_axis(stack.contours)
+    except ValueError as exc:
+        return False, f"{where}, but no axis in space: {exc}; cuts through the axis", None
+    noise = float(np.nanmedian([_contour_scatter(c) for c in stack.contours]))
+    floor = max(noise, SCATTER_FLOOR_NM) if np.isfinite(noise) else SCATTER_FLOOR_NM
+    if axis.asymmetry_nm > QUALITY_FACTOR * floor:
+        return False, (f"{where}, but on the best axis in space they lie {axis.asymmetry_nm:.1f} "
+                       f"nm rms apart, over {QUALITY_FACTOR:g}x the tracing's scatter "
+                       f"{floor:.2f} nm: no surface of revolution explains them; read as cuts "
+                       "through the axis"), axis
+    return True, (f"{where}, {axis.asymmetry_nm:.2f} nm rms apart on the axis fitted in space "
+                  f"(scatter {floor:.2f} nm): 3-D points of one surface"), axis
+
+
+def _contour_scatter(c: np.ndarray) -> float:
+    """A contour's point scatter (:func:`~endoforce.forces.meridian.axis.scatter_nm`) in its
+    own plane, nm."""
+    centred = c - c.mean(axis=0)
+    vt = np.linalg.svd(centred, full_matrices=False)[2]
+    return scatter_nm(centred @ vt[0], centred @ vt[1])
 
 
 def resolve_slices(sources: Any, voxel_nm: float | None, slices: str = "auto",
-                   slice_nm: float | None = None) -> list[Any]:
+                   slice_nm: float | None = None, progress: Progress = quiet) -> list[Any]:
     """``sources`` with each IMOD tracing file replaced by its :class:`StackedSlices` where
     ``slices`` is "stacked", or "auto" and :func:`choose_slices` says so; everything else as
-    given (``slice_nm`` needs an IMOD tracing read as stacked slices)."""
+    given (``slice_nm`` needs an IMOD tracing read as stacked slices). ``progress`` hears
+    which way each IMOD tracing is read, and why."""
     if slices not in SLICE_MODES:
         raise ValueError(f"slices={slices!r} is not one of {', '.join(SLICE_MODES)}")
     items = list(sources) if isinstance(sources, (list, tuple)) else [sources]
@@ -187,10 +220,11 @@ def resolve_slices(sources: Any, voxel_nm: float | None, slices: str = "auto",
                 raise
             out.append(item)  # no open contour: the rings of the through-axis reader
             continue
-        stacked, why = (True, "asked for (slices='stacked')") if slices == "stacked" \
-            else choose_slices(stack)
+        stacked, why, axis = (True, "asked for (slices='stacked')", None) \
+            if slices == "stacked" else choose_slices(stack)
+        progress(f"{item}: {'stacked slices' if stacked else 'cuts through the axis'}: {why}")
         out.append(StackedSlices(stack.source, stack.names, stack.contours, slice_nm,
-                                 stack.skipped, why) if stacked else item)
+                                 stack.skipped, why, axis) if stacked else item)
     if slice_nm is not None and not any(isinstance(s, StackedSlices) for s in out):
         raise ProfileError(f"a slice thickness (slice_nm={slice_nm:g}) is for stacked slices "
                            "of an IMOD tracing; no input is read as stacked slices")
@@ -201,7 +235,7 @@ def stacked_halves(stack: StackedSlices, axis: SiteAxis | None = None
                    ) -> tuple[list[MeridianHalf], SiteAxis, float, list[SkippedContour]]:
     """The halves of stacked slices (module docstring steps 1-3), the site's axis, the
     tracing's own scatter (median over contours, nm) and the halves left out with reasons."""
-    axis = fit_slice_axis(stack.contours) if axis is None else axis
+    axis = axis or stack.axis or fit_slice_axis(stack.contours)
     rz = [axis.coordinates(c)[:2] for c in stack.contours]
     # the slice nearest the axis: its pole is the site's, its arc length the first guess's
     ref = int(np.argmin([float(np.min(r)) for r, _ in rz]))
@@ -221,9 +255,7 @@ def stacked_halves(stack: StackedSlices, axis: SiteAxis | None = None
     halves, skipped, noise = [], [], []
     for i, (name, c) in enumerate(zip(stack.names, stack.contours, strict=True)):
         r, z, s_c = (a[bounds[i]:bounds[i + 1]] for a in (rho, h, s_all))
-        centred = c - c.mean(axis=0)
-        vt = np.linalg.svd(centred, full_matrices=False)[2]
-        noise.append(scatter_nm(centred @ vt[0], centred @ vt[1]))
+        noise.append(_contour_scatter(c))
         k = int(np.argmin(r))
         for side, idx in (("left", np.arange(k, -1, -1)), ("right", np.arange(k, len(r)))):
             if idx.size < MIN_STACKED_HALF_POINTS:
