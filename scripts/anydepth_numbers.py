@@ -276,6 +276,12 @@ def tomo14_numbers(n_bands: int = 50) -> dict[str, Any]:
                  bands=n_bands, figures=False)
     out = run.summary()
     out["n_bands"] = n_bands
+    # the same contours as 3-D points of one surface (docs/model.md §12.1 "Stacked slices")
+    from endoforce.forces.meridian.stacked import choose_slices, read_stacked
+
+    out["slices_auto"] = choose_slices(read_stacked(TOMO14, 1.0))[1]
+    out["stacked"] = forces(params, profiles=[TOMO14], voxel_nm=1.0, wall="none",
+                            profile_fit="spline", slices="stacked", figures=False).summary()
     return out
 
 
@@ -308,7 +314,26 @@ def render_tomo14(n: dict[str, Any]) -> str:
            f"| each side alone: F_A | {n['F_A_sides_pN'][0]:.1f} to "
            f"{n['F_A_sides_pN'][1]:.1f} pN |"] if "F_A_sides_pN" in n else []),
         f"| bootstrap draws (failed) | {n['n_bands']} ({n['bands_n_failed']}) |",
+        "",
+        f"`--slices auto` reads the contours through the axis: {n['slices_auto']}.",
+        "Read as stacked slices (`--slices stacked`: each contour keeps its slice coordinate, "
+        "the axis fitted in space):",
+        "",
+        "| quantity (stacked slices) | value |", "|---|---|",
+        *_stacked_rows(n["stacked"]),
     ])
+
+
+def _stacked_rows(s: dict[str, Any]) -> list[str]:
+    return [f"| halves used / contours and halves skipped | {s['halves_used']} / "
+            f"{len(s['skipped_contours'])} |",
+            f"| depth | {s['depth_nm']:.1f} nm |",
+            f"| fit rms residual | {s['profile_fit_rms_nm']:.2f} nm |",
+            f"| asymmetry of the slices / the tracing's scatter | {s['asymmetry_nm']:.2f} / "
+            f"{s['scatter_nm']:.2f} nm |",
+            f"| status | {s['forces_status']} |",
+            f"| F_axial from the stress resultant | {s['F_axial_res_pN']:.1f} pN |",
+            f"| F_A (pulling region) | {s['F_A_pN']:.1f} pN |"]
 
 
 def blocks() -> dict[str, str]:

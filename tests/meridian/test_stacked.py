@@ -6,6 +6,7 @@ and read back through the slice axis fit (forces.meridian.slice_axis) and the st
 
 import numpy as np
 import pytest
+from tests.conftest import SHARED_DATA
 
 from endoforce.app.cli_options import SlicesChoice
 from endoforce.forces.coat import Coat
@@ -114,3 +115,30 @@ def test_slices_choice_and_its_errors(tmp_path):
         read_stacked(path, VOXEL_NM, slice_nm=-1.0)
     with pytest.raises(ProfileError, match="stacked slices"):
         resolve_slices([one], VOXEL_NM, "through-axis", slice_nm=2.0)
+
+
+@pytest.mark.slow
+def test_tomo14_is_not_a_surface_of_revolution_whichever_way_its_slices_are_read(tmp_path):
+    """Tomo14's 33 open contours lie in parallel slices 2 voxels apart; on the best axis in
+    space they stay far apart (measured 7.0 nm rms vs scatter 1.22 nm), so auto reads them
+    through the axis, and the stacked reading is stopped as well."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from endoforce.app.cli import app
+
+    tomo14 = SHARED_DATA / "Membrane_2018June_Tomo14_Early_Invagination.txt"
+    stack = read_stacked(tomo14, 1.0)
+    stacked, why, axis = choose_slices(stack)
+    assert not stacked and "no surface of revolution" in why
+    assert resolve_slices([tomo14], 1.0) == [tomo14]
+    out = tmp_path / "stacked"
+    got = CliRunner().invoke(app, ["forces", "--profiles", str(tomo14), "--voxel-nm", "1.0",
+                                   "--wall", "none", "--set", "P0=0", "--slices", "stacked",
+                                   "--no-figures", "--out", str(out)])
+    assert got.exit_code == 0, got.output
+    s = json.loads((out / "summary.json").read_text())
+    assert s["forces_status"] == "stopped" and s["profile_fit_message"]
+    assert s["asymmetry_nm"] > 3 * s["scatter_nm"]
+    assert s["asymmetry_nm"] == pytest.approx(axis.asymmetry_nm, rel=1e-9)
