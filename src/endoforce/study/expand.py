@@ -78,12 +78,16 @@ def count_halves(profiles: str, selection: str | None, voxel_nm: float | None,
     ``profile_fit`` and the tracing decide; a point's ``halves`` index that set."""
     # the stage's own choice of loader, so that the two cannot disagree
     from endoforce.forces.meridian.ingest import load_meridians
+    from endoforce.forces.meridian.stacked import resolve_slices
     from endoforce.forces.stage import graph_profiles
 
-    graph = graph_profiles([profiles], voxel_nm, selection, profile_fit)
+    # IMOD slices read as the stage reads them (stacked or through the axis, docs/model.md §12.1)
+    sources = resolve_slices([profiles], voxel_nm,
+                             "through-axis" if profile_fit == "gaussian" else "auto")
+    graph = graph_profiles(sources, voxel_nm, selection, profile_fit)
     if graph is not None:
         return len(graph[0].halves)
-    return len(load_meridians([profiles], voxel_nm=voxel_nm, selection=selection).halves)
+    return len(load_meridians(sources, voxel_nm=voxel_nm, selection=selection).halves)
 
 
 def file_sha256(path: str | Path) -> str:

@@ -66,15 +66,14 @@ def _mismatch(contours: tuple[np.ndarray, ...], ref: int, origin: np.ndarray, n:
               e1: np.ndarray, e2: np.ndarray) -> np.ndarray:
     """Capped distances on the meridian plane: every other contour's points to the reference
     contour's polyline, and the reference's two halves to each other."""
-    rz = []
-    for c in contours:
-        rho, h, _ = _cylindrical(c, origin, n, e1, e2)
-        rz.append(np.column_stack([rho, h]))
-    k = int(np.argmin(rz[ref][:, 0]))
-    left, right = rz[ref][k::-1], rz[ref][k:]
-    curve = np.concatenate([left[::-1], right[1:]])
-    others = np.concatenate([p for i, p in enumerate(rz) if i != ref] or [np.empty((0, 2))])
-    return np.concatenate([_side_distances(others, curve, polyline=True),
+    own = contours[ref]
+    others = np.concatenate([c for i, c in enumerate(contours) if i != ref] or [own[:0]])
+    rho, h, _ = _cylindrical(np.concatenate([own, others]), origin, n, e1, e2)
+    rz = np.column_stack([rho, h])
+    curve, rest = rz[:len(own)], rz[len(own):]
+    k = int(np.argmin(curve[:, 0]))
+    left, right = curve[k::-1], curve[k:]
+    return np.concatenate([_side_distances(rest, curve, polyline=True),
                            _side_distances(left, right, polyline=True),
                            _side_distances(right, left, polyline=True)])
 
