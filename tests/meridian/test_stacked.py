@@ -142,3 +142,30 @@ def test_tomo14_is_not_a_surface_of_revolution_whichever_way_its_slices_are_read
     assert s["forces_status"] == "stopped" and s["profile_fit_message"]
     assert s["asymmetry_nm"] > 3 * s["scatter_nm"]
     assert s["asymmetry_nm"] == pytest.approx(axis.asymmetry_nm, rel=1e-9)
+
+
+@pytest.mark.slow
+def test_stacked_slices_of_a_necked_forward_shape_give_its_neck_and_force(tmp_path):
+    """The coated shape pulled to ~250 nm, with a neck of ~37 nm (as in test_surface_fit), cut
+    at 0..0.8 of its neck radius (planes beyond the neck would cut the bulb apart), axis 3
+    degrees out of the slices. Measured: depth 257.97 vs 258.23 nm, neck 36.80 vs 36.77 nm,
+    F_axial_res -7.33 vs -7.25 pN. (Slices exactly parallel to the axis, or 5 degrees off it,
+    stop: the fit leaves 3.5 and 24.5 nm rms; see docs/model.md §12.1 "Stacked slices".)"""
+    problem = ForwardProblem(kappa_B=COATED.kappa_B, lambda_far=COATED.sigma, P0=0.0,
+                             coat=Coat.from_params(COATED, along="area"),
+                             load=ActinLoad(area_nm2=2e3))
+    sol = continuation(problem, [20, 60, 100, 140, 180, 220, 250, 270],
+                       control="arclength").nearest(250)
+    m = sol.meridian
+    keep = m.r_nm <= 300.0
+    r, z = m.r_nm[keep], m.z_nm[keep] - m.z_nm[keep][-1]
+    cs = sliced_contours(r, z, np.linspace(0.0, 0.8, 9) * sol.neck_radius_nm, tilt_deg=3.0,
+                         pose=POSE, spacing_nm=3.0, noise_nm=0.5, seed=2)
+    path = _write(cs, tmp_path / "necked.txt")
+    run = required_force(COATED, profiles=[path], voxel_nm=VOXEL_NM, wall="none", coat="full",
+                         coat_along="area", force_direction="normal")
+    s = run.summary()
+    assert s["forces_status"] == "converged", s.get("profile_fit_message")
+    assert s["depth_nm"] == pytest.approx(-z[0], rel=0.02)
+    assert s["neck_radius_nm"] == pytest.approx(sol.neck_radius_nm, abs=1.0)
+    assert s["F_axial_res_pN"] == pytest.approx(sol.F_axial_pN, rel=0.03)
