@@ -274,12 +274,13 @@ def read_contour_points(path: str | Path, voxel_nm: float | None = None
     :mod:`endoforce.forces.meridian.stacked`). ``voxel_nm`` as :func:`read_tracing`."""
     path = Path(path)
     suffix = path.suffix.lower()
-    if suffix in MODEL2POINT_SUFFIXES:
-        return _model2point_points(path, voxel_nm)
-    if suffix == ".mod":
-        return _imod_points(path, voxel_nm)
-    raise ProfileError(f"{path}: stacked slices are read from IMOD tracings (.txt/.pts "
-                       f"model2point or .mod), not {suffix!r}")
+    if suffix not in (*MODEL2POINT_SUFFIXES, ".mod"):
+        raise ProfileError(f"{path}: stacked slices are read from IMOD tracings (.txt/.pts "
+                           f"model2point or .mod), not {suffix!r}")
+    obj, cont, xyz = (_model2point_points if suffix != ".mod" else _imod_points)(path, voxel_nm)
+    _finite(f"{path} (object/contour ids)", np.asarray(obj, dtype=float),
+            np.asarray(cont, dtype=float))
+    return obj, cont, xyz
 
 
 def read_tracing(path: str | Path, voxel_nm: float | None = None) -> Tracing:
