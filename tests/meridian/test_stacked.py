@@ -115,6 +115,11 @@ def test_slices_choice_and_its_errors(tmp_path):
         read_stacked(path, VOXEL_NM, slice_nm=-1.0)
     with pytest.raises(ProfileError, match="stacked slices"):
         resolve_slices([one], VOXEL_NM, "through-axis", slice_nm=2.0)
+    # TomoAugust traces closed rings at 6 heights: not stacked slices, whatever is asked
+    rings = SHARED_DATA / "Membrane_TomoAugust_27_earlyCME.txt"
+    assert resolve_slices([rings], 1.0) == [rings]
+    with pytest.raises(ProfileError, match="6 closed ring"):
+        resolve_slices([rings], 1.0, "stacked")
 
 
 @pytest.mark.slow

@@ -128,7 +128,10 @@ def read_stacked(path: str | Path, voxel_nm: float | None = None,
             names.append(name)
             contours.append(pts)
     if not contours:
-        raise ProfileError(f"{path}: no open contour with at least {MIN_CONTOUR_POINTS} points")
+        rings = sum("closed ring" in k.reason for k in skipped)
+        raise ProfileError(f"{path}: no open contour with at least {MIN_CONTOUR_POINTS} points"
+                           + (f" ({rings} closed ring(s): stacked slices are open contours; "
+                              "rings are read through the axis)" if rings else ""))
     return StackedSlices(str(path), tuple(names), tuple(contours), slice_nm, tuple(skipped),
                          reason)
 
