@@ -69,7 +69,8 @@ def test_a_tilted_plane_through_a_tube_is_refused_as_one_contour():
 def test_stacked_slices_of_a_forward_shape_give_back_its_force(tmp_path):
     """The coated forward shape of tests/validation/test_closed_loop.py at ~120 nm, sliced at
     0..0.8 of its radius at half depth, axis 8 degrees out of the slices, 0.5 nm noise,
-    through ``required_force`` (slices auto -> stacked). Measured: F_axial_res -7.0 vs ... pN."""
+    through ``required_force`` (slices auto -> stacked). Measured: depth 119.09 vs 119.36 nm
+    (the traced far field at r = 300 nm), F_axial_res -4.07 vs -4.05 pN."""
     problem = ForwardProblem(kappa_B=COATED.kappa_B, lambda_far=COATED.sigma, P0=0.0,
                              coat=Coat.from_params(COATED, along="area"),
                              load=ActinLoad(area_nm2=2e3))
