@@ -187,10 +187,10 @@ def required_force(params: Params | None = None, *,
                    membrane_form: str = "full", fm_from: str = "gaussian",
                    poly_fit_max_nm: float = PSI_FIT_MAX_NM, spring_comparison: bool = False,
                    coat: str = "auto", force_direction: str = "normal",
-                   coat_along: str = "arc", profile_fit: str = "auto",
+                   coat_along: str = "arc", profile_fit: str = "auto", slices: str = "auto",
                    include_membrane: bool = True, include_coat: bool = True, bands: int = 0,
                    seed: int = 0, wall_options: dict[str, Any] | None = None,
-                   progress: Progress = quiet) -> ForcesResult:
+                   progress: Progress = quiet, slice_nm: float | None = None) -> ForcesResult:
     """Required actin force on a membrane (docs/model.md §2–6, §12): what ``endoforce
     forces`` computes, and studies and sites with it.
 
@@ -213,8 +213,11 @@ def required_force(params: Params | None = None, *,
         coat model the full set's balance resolved.
     profile_fit : how traced halves become the membrane: "gaussian" (the paper's fit of
         docs/model.md §2; graphs only), "spline" (the arc-length smoothing spline of §12.1,
-        any depth) or "auto" (spline when a contour folds back or the mean profile is steeper
-        than :data:`AUTO_MAX_SLOPE`, else gaussian).
+        any depth) or "auto" (spline when a contour folds back, the mean profile is steeper
+        than :data:`AUTO_MAX_SLOPE` or the Gaussian does not describe the points, else
+        gaussian).
+    slices, slice_nm : IMOD contours as "stacked" slices (3-D points of one surface), each a cut
+        "through-axis", or "auto"; one slice's thickness, nm (forces.meridian.stacked).
     include_membrane, include_coat : f_M and f_CGP in the balance (the paper's spring-bed
         figures leave both out).
     bands : bootstrap draws over the halves for 5-95 % bands of F_A and F_axial (0: none).
@@ -240,6 +243,10 @@ def required_force(params: Params | None = None, *,
         graph = None
         if profiles:
             progress(f"reading {len(profiles)} profile file(s), selection {selection or 'all'}")
+            from endoforce.forces.meridian.stacked import resolve_slices
+
+            profiles = resolve_slices(profiles, voxel_nm, "through-axis" if profile_fit ==
+                                      "gaussian" else slices, slice_nm, progress)
             graph = graph_profiles(profiles, voxel_nm, selection, profile_fit)
         if profiles and graph is None:
             balance, fit, band, sides = _meridian_forces(params, profiles, selection, voxel_nm,
@@ -395,13 +402,12 @@ def graph_profiles(profiles: Sequence[Any], voxel_nm: float | None, selection: s
     when the spline of §12.1 is to be used ("spline"; or "auto" and a contour folds back, none
     is a graph, or the mean profile is too steep for a graph)."""
     from endoforce.choices import PROFILE_FITS
+    from endoforce.forces.graph_rule import gaussian_describes, steepest_slope
     from endoforce.forces.meridian.halves import OVERHANG
-    from endoforce.forces.meridian.ingest import load_profiles
+    from endoforce.forces.meridian.ingest import load_profiles, surface_sources
 
     if profile_fit not in PROFILE_FITS:
         raise ValueError(f"profile_fit={profile_fit!r} is not one of {', '.join(PROFILE_FITS)}")
-    from endoforce.forces.meridian.ingest import surface_sources
-
     if profile_fit == "spline" or surface_sources(list(profiles)):
         return None  # a mask or mesh is 3-D points: the meridian of §12.1
     try:
@@ -413,14 +419,11 @@ def graph_profiles(profiles: Sequence[Any], voxel_nm: float | None, selection: s
     if profile_fit == "auto" and any(OVERHANG in s.reason for s in pset.skipped):
         return None
     mean = pset.gaussian()
-    if profile_fit == "auto" and _steepest_slope(mean) > AUTO_MAX_SLOPE:
+    # the Gaussian only where it describes the data (forces.graph_rule, docs/model.md §12.1)
+    if profile_fit == "auto" and (steepest_slope(mean) > AUTO_MAX_SLOPE
+                                  or not gaussian_describes(mean, pset)[0]):
         return None
     return pset, mean
-
-
-def _steepest_slope(mean: Any) -> float:
-    """Largest |dw/dr| of a mean profile (docs/model.md §2 step 3)."""
-    return float(np.max(np.abs(np.gradient(mean.w_nm, mean.r_nm))))
 
 
 def _graph_shapes(params: Params, mean: Any, fm_from: str, poly_fit_max_nm: float) -> tuple:
