@@ -200,8 +200,7 @@ def required_force(params: Params | None = None, *,
     profiles, selection, voxel_nm : traced profile files (or profiles), the named selection of
         halves and the voxel size of IMOD coordinates, nm. Default: the Gaussian of ``params``.
     halves : indices into the loaded halves (a bootstrap draw, repeats allowed; default all).
-    wall : "continuum" (FE contact), "spring" (spring bed), "rigid" (the membrane on the wall
-        plane, docs/model.md §12.6) or "none" (wall-free cells).
+    wall : "continuum" (FE contact), "spring", "rigid" (§12.6) or "none" (wall-free cells).
     membrane_form : "full" shape equation or the paper's eq. 2 ("paper").
     fm_from, poly_fit_max_nm : the graph for f_M and f_CGP: "gaussian" or the odd psi(s)
         "polynomial" fitted up to ``poly_fit_max_nm``.
