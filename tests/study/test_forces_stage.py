@@ -152,7 +152,7 @@ def test_bad_any_depth_options_are_study_errors(forces, message):
 def test_study_wall_takes_none_and_names_the_choices():
     assert load_study(tomo14_study()).points()[0].wall == "none"
     with pytest.raises(StudyError, match=r"wall='nothing' is not one of continuum, spring, "
-                                         r"none"):
+                                         r"rigid, none"):
         load_study(tomo14_study(wall="nothing"))
 
 

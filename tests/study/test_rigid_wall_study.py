@@ -10,6 +10,7 @@ import pytest
 
 from endoforce.app import stages
 from endoforce.app.files import write_synthetic_tracings
+from endoforce.app.turgor_loop import imposed_pull_pN
 from endoforce.forces.coat import Coat
 from endoforce.params import Params
 from endoforce.shapes.forward import solve_depth
@@ -44,5 +45,7 @@ def test_a_study_with_the_rigid_wall_tabulates_its_outputs(tmp_path):
                            profile_fit="spline", figures=False).summary()
     for key in (*WALL_KEYS, "F_A_pN", "R_W_nm"):
         assert record["outputs"][key] == pytest.approx(direct[key], rel=1e-12), key
-    # the pull is the imposed one (423 pN; docs/anydepth.md)
-    assert record["outputs"]["F_A_pN"] == pytest.approx(423.3, rel=0.01)
+    # the pull is the imposed one (clean tracings: within 1 %, docs/anydepth.md), with the
+    # full coat that "auto" takes here (the flat coat's pull is 2x the full coat's)
+    assert record["outputs"]["F_A_pN"] == pytest.approx(imposed_pull_pN(sol), rel=0.01)
+    assert direct["coat_model"] == "full"
