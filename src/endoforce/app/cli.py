@@ -38,6 +38,8 @@ from endoforce.app.cli_options import (  # noqa: F401 (the option types of the c
     GrowthFrameOpt,
     HFaceOpt,
     InvertMethod,
+    InvertMethodOpt,
+    InvertWallOpt,
     LinearFitOpt,
     MembraneFormChoice,
     MembraneFormOpt,
@@ -50,6 +52,7 @@ from endoforce.app.cli_options import (  # noqa: F401 (the option types of the c
     RecursiveOpt,
     RunBandsOpt,
     RunFiguresOpt,
+    RunLinearFitOpt,
     SchedulerOpt,
     SeedOpt,
     SetOpt,
@@ -311,14 +314,13 @@ def growth(
 @app.command("invert")
 def invert_cmd(
     out: OutOpt = Path("endoforce-out"),
-    method: Annotated[InvertMethod, typer.Option(
-        help="gauss-newton (Levenberg-Marquardt with FE sensitivities) or paper (the paper's "
-             "LGT corrections).")] = InvertMethod.gauss_newton,
+    method: InvertMethodOpt = InvertMethod.gauss_newton,
     linear: LinearFitOpt = False,
-    wall: Annotated[WallChoice, typer.Option(help="Wall model of the forces stage.")] =
-        WallChoice.continuum,
+    wall: InvertWallOpt = WallChoice.continuum,
     h_face_nm: HFaceOpt = None,
     growth_frame: GrowthFrameOpt = GrowthFrameChoice.material,
+    profiles: ProfilesOpt = None,
+    voxel_nm: VoxelOpt = None,
     figures: FiguresOpt = True,
     set_: SetOpt = None,
     params_file: ParamsFileOpt = None,
@@ -327,7 +329,8 @@ def invert_cmd(
 
     Runs the forces stage first, then writes forces.csv, growth_profile.csv, the figures
     (growth_profile.png, growth_force_fit.png, growth_fig5.png; not with --no-figures) and
-    summary.json into --out.
+    summary.json into --out; a membrane that is not a graph: the deep fit (§12.9, unconverged:
+    exit 3).
     """
     from endoforce.app.stages import inversion
     from endoforce.inverse import InversionOptions
@@ -336,9 +339,11 @@ def invert_cmd(
     options = InversionOptions(growth=_guarded(growth_options_of, h_face_nm,
                                                growth_frame=growth_frame))
     res = _guarded(inversion, params, method=method.value, linear=linear, options=options,
-                   wall=wall.value, out_dir=out, figures=figures, progress=_log).inversion
-    console.print(f"[green]E_A = {res.E_A:.4f}[/], hole radius {res.hole_radius_nm:.1f} nm "
-                  f"(spatial {res.hole_radius_spatial_nm:.1f} nm); wrote {escape(str(out))}")
+                   wall=wall.value, out_dir=out, figures=figures, progress=_log,
+                   profiles=profiles, voxel_nm=voxel_nm)
+    console.print(f"[green]{escape(res.headline())}[/]; wrote {escape(str(out))}")
+    if (why := res.deep_failure()) is not None:  # exit 3, files written (docs/model.md §10)
+        _fail(why, code=3)
 
 
 @app.command()
@@ -349,10 +354,10 @@ def run(
     wall: Annotated[WallChoice, typer.Option(help="Wall model.")] = WallChoice.continuum,
     h_face_nm: HFaceOpt = None,
     growth_frame: GrowthFrameOpt = GrowthFrameChoice.material,
-    linear_fit: Annotated[bool, typer.Option(
-        "--linear-fit/--no-linear-fit", help="Also run the paper's linear-strain normalised "
-                                             "fit (its Fig. 7; under a second).")] = True,
+    linear_fit: RunLinearFitOpt = True,
     bands: RunBandsOpt = None,
+    profiles: ProfilesOpt = None,
+    voxel_nm: VoxelOpt = None,
     vtk: VtkOpt = False,
     figures: RunFiguresOpt = True,
     set_: SetOpt = None,
@@ -367,12 +372,10 @@ def run(
     growth_options = _guarded(pipeline_growth_options, h_face_nm, growth_frame)
     res = _guarded(run_pipeline, params, out_dir=out, method=method.value, wall=wall.value,
                    growth_options=growth_options, linear_fit=linear_fit, bands=bands,
-                   vtk=vtk, figures=figures, progress=_log)
-    b, fit = res.forces.balance, res.inversion
-    console.print(f"[green]F_A = {b.F_A_pN:.0f} pN, R_W = {b.R_W_nm:.1f} nm, "
-                  f"E_A = {fit.E_A:.3f}, hole radius {fit.hole_radius_nm:.1f} nm "
-                  f"(on the membrane {fit.hole_radius_spatial_nm:.1f} nm)[/]; "
-                  f"report: {escape(str(out / 'report.html'))}")
+                   vtk=vtk, figures=figures, progress=_log, profiles=profiles, voxel_nm=voxel_nm)
+    console.print(f"[green]{escape(res.headline())}[/]; report: {escape(str(out))}/report.html")
+    if (why := res.deep_failure()) is not None:
+        _fail(why, code=3)
 
 
 @app.command()

@@ -128,6 +128,14 @@ FMSourceOpt = Annotated[FMSource, typer.Option(
 # The names of endoforce.inverse.METHODS, spelled out so that --help does not import the
 # solvers (tests/test_cli.py checks that the two agree).
 InvertMethod = _choices("InvertMethod", *INVERSION_METHODS.offered)
+InvertMethodOpt = Annotated[InvertMethod, typer.Option(
+    help="gauss-newton (Levenberg-Marquardt with FE sensitivities) or paper (the paper's "
+         "LGT corrections).")]
+InvertWallOpt = Annotated[WallChoice, typer.Option(help="Wall model of the forces stage.")]
+RunLinearFitOpt = Annotated[bool, typer.Option(
+    "--linear-fit/--no-linear-fit", help="Also run the paper's linear-strain normalised fit "
+                                         "(its Fig. 7; under a second; not on a membrane that "
+                                         "is not a graph).")]
 
 
 GrowthFrameChoice = _choices("GrowthFrameChoice", *GROWTH_FRAMES.offered)

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from endoforce.app.background import background
-from endoforce.app.stages import ForcesRun, forces, inversion_summary
+from endoforce.app.stages import ForcesRun, forces, growth_model_summary, inversion_summary
 from endoforce.jsonio import write_json_atomic
 from endoforce.params import Params
 from endoforce.results import Progress, Status, quiet, worst_status
@@ -39,6 +39,8 @@ class RunResult:
         and its folder.
     timing_s : elapsed seconds per stage.
     elapsed_s : elapsed seconds of the whole run.
+    s_nm : the deep fit's arc length of each grid point (docs/model.md §12.9) when the
+        membrane is not a graph; None for the paper's flat fit.
     """
 
     forces: ForcesRun
@@ -49,6 +51,7 @@ class RunResult:
     bands_source: str | None = None
     timing_s: dict[str, float] = field(default_factory=dict)
     elapsed_s: float = 0.0
+    s_nm: Any = None
 
     @property
     def status(self) -> Status:
@@ -68,7 +71,7 @@ class RunResult:
                        linear_paper_history=list(self.linear_fit.history),
                        linear_paper_hole_radius_nm=self.linear_fit.hole_radius_nm)
         if self.inversion is not None:
-            out.update(inversion_summary(self.inversion))
+            out.update(inversion_summary(self.inversion), **growth_model_summary(self.s_nm))
         if self.bands is not None:
             out.update(uncertainty_bands=self.bands, uncertainty_bands_source=self.bands_source)
         out.update(status=str(self.status), timing_s=dict(self.timing_s),
@@ -96,9 +99,32 @@ class RunResult:
         paths = []
         if self.linear_fit is not None and figures:
             paths += write_inversion_outputs(self.linear_fit, out, csv=False, prefix="linear_")
-        if self.inversion is not None:
+        if self.inversion is not None and self.s_nm is not None:
+            from endoforce.app.deep_run import write_deep_outputs
+
+            paths += write_deep_outputs(self.inversion, self.s_nm, out, figures=figures)
+        elif self.inversion is not None:
             paths += write_inversion_outputs(self.inversion, out, figures=figures)
         return paths
+
+    def deep_failure(self) -> str | None:
+        """Why the deep fit is not to be trusted (it did not converge); None when it did or
+        the flat fit ran (whose unconverged fits are reported as before)."""
+        from endoforce.app.deep_run import deep_failure
+
+        return deep_failure(self.inversion) if self.s_nm is not None else None
+
+    def headline(self) -> str:
+        """The command's line: F_A, R_W and the fit's E_A and hole radius (flat) or its status,
+        mass and strain (deep)."""
+        b, fit = self.forces.balance, self.inversion
+        if self.s_nm is not None:
+            from endoforce.app.deep_run import deep_headline
+
+            return f"F_A = {b.F_A_pN:.0f} pN, {deep_headline(fit)}"
+        return (f"F_A = {b.F_A_pN:.0f} pN, R_W = {b.R_W_nm:.1f} nm, E_A = {fit.E_A:.3f}, hole "
+                f"radius {fit.hole_radius_nm:.1f} nm (on the membrane "
+                f"{fit.hole_radius_spatial_nm:.1f} nm)")
 
     def _write_summary_and_report(self, out: Path, *, figures: bool = True) -> list[Path]:
         """summary.json and, once the fit has run, report.html; without ``figures`` the report
@@ -117,7 +143,7 @@ def run(params: Params | None = None, *, out_dir: str | Path | None = None,
         method: str = "gauss-newton", wall: str = "continuum",
         growth_options: GrowthOptions | None = None, linear_fit: bool = True,
         bands: str | Path | None = None, figures: bool = True, vtk: bool = False,
-        progress: Progress = quiet) -> RunResult:
+        progress: Progress = quiet, **forces_options: Any) -> RunResult:
     """The whole pipeline on the baseline: ``endoforce run`` (docs/model.md §10).
 
     Forces with the continuum wall (§2–§6), the paper's linear-strain normalised fit (its
@@ -139,6 +165,10 @@ def run(params: Params | None = None, *, out_dir: str | Path | None = None,
         wall's fields (wall_membrane.vtu, wall_cell_wall.vtu) and the regrown fitted network
         (actin.vtu); their seconds are ``timing_s["vtk"]``.
     progress : callable receiving one line per step (the CLI logs them).
+    forces_options : more keywords of the forces stage (:func:`endoforce.app.stages.forces`),
+        e.g. ``profiles``, ``voxel_nm``. A membrane that is not a graph (a deep pit's
+        arc-length spline) gets the deep fit along s (docs/model.md §12.9) and no linear fit
+        (the paper's, of a flat face).
 
     Returns
     -------
@@ -174,7 +204,7 @@ def run(params: Params | None = None, *, out_dir: str | Path | None = None,
     # either to do
     with background(linear_fit or (figures and out is not None)) as worker:
         stage = timed("forces", forces, params, wall=wall, figures=figures and out is not None,
-                      progress=progress)
+                      progress=progress, **forces_options)
         if out is not None:
             timed("forces", stage.write_files, out, figures=figures, worker=worker)
             if vtk:
@@ -183,6 +213,8 @@ def run(params: Params | None = None, *, out_dir: str | Path | None = None,
                                   K_A_mpa=params.K_A_eff)
         result = finished(RunResult(forces=stage, estimates=estimates, bands=band_rows,
                                     bands_source=None if bands is None else str(bands)))
+        if not stage.is_graph:  # a membrane of any depth: the deep fit along s (§12.9)
+            return _deep_fit(result, params, out, figures, worker, timed, finished, progress)
         b = stage.balance
         linear = None
         if linear_fit:
@@ -224,6 +256,19 @@ def run(params: Params | None = None, *, out_dir: str | Path | None = None,
             if worker is not None:  # report.html embeds every figure
                 timed("report", worker.wait)
         return finished(replace(result, inversion=fit))
+
+
+def _deep_fit(result: RunResult, params: Params, out: Path | None, figures: bool,
+              worker: Any, timed: Any, finished: Any, progress: Progress) -> RunResult:
+    """The rest of :func:`run` on a membrane that is not a graph: the deep fit, its files."""
+    from endoforce.app.deep_run import deep_inversion, write_deep_outputs
+
+    fit, s_nm = timed("inversion", deep_inversion, result.forces, params, progress)
+    if out is not None:
+        timed("report", write_deep_outputs, fit, s_nm, out, figures=figures, worker=worker)
+        if worker is not None:  # report.html embeds every figure
+            timed("report", worker.wait)
+    return finished(replace(result, inversion=fit, s_nm=s_nm))
 
 
 def linear_fit_stage(r_nm: Any, f_A_mpa: Any, params: Params, options: Any,

@@ -28,6 +28,16 @@ if TYPE_CHECKING:
     from endoforce.actin.result import GrowthResult
     from endoforce.inverse import InversionOptions, InversionResult
 
+def growth_model_summary(s_nm: Any) -> dict[str, Any]:
+    """Which growth model a fit ran: ``growth_model`` "flat" (the paper's, docs/model.md §8)
+    or, with the deep fit's grid along s, "deep" and its keys (§12.9)."""
+    if s_nm is None:
+        return {"growth_model": "flat"}
+    from endoforce.app.deep_run import deep_summary
+
+    return deep_summary(s_nm)
+
+
 def inversion_summary(fit: InversionResult) -> dict[str, Any]:
     """The fit's summary() keys as they appear in a command's summary.json: its elapsed time
     as ``inversion_elapsed_s`` (``status`` is the command's)."""
@@ -215,6 +225,7 @@ class InversionRun:
     forces: ForcesRun
     inversion: InversionResult
     elapsed_s: float = 0.0
+    s_nm: Any = None  # the deep fit's arc length of each grid point (None: the flat fit)
 
     @property
     def status(self) -> Status:
@@ -223,9 +234,28 @@ class InversionRun:
 
     def summary(self) -> dict[str, Any]:
         """summary.json of ``endoforce invert`` (docs/model.md §10): the keys of the forces
-        stage and of the fit, as ``endoforce run`` writes them."""
+        stage and of the fit, as ``endoforce run`` writes them; ``growth_model`` "flat" (the
+        paper's face, §8) or "deep" (a membrane of any depth, §12.9, with its keys)."""
         return {**self.forces.summary(), **inversion_summary(self.inversion),
-                "status": str(self.status), "wall_time_s": self.elapsed_s}
+                **growth_model_summary(self.s_nm), "status": str(self.status),
+                "wall_time_s": self.elapsed_s}
+
+    def deep_failure(self) -> str | None:
+        """Why the deep fit is not to be trusted (it did not converge); None when it did or
+        the flat fit ran (whose unconverged fits are reported as before)."""
+        from endoforce.app.deep_run import deep_failure
+
+        return deep_failure(self.inversion) if self.s_nm is not None else None
+
+    def headline(self) -> str:
+        """The command's line: E_A and the hole radius (flat) or the fit's status (deep)."""
+        res = self.inversion
+        if self.s_nm is not None:
+            from endoforce.app.deep_run import deep_headline
+
+            return deep_headline(res)
+        return (f"E_A = {res.E_A:.4f}, hole radius {res.hole_radius_nm:.1f} nm (spatial "
+                f"{res.hole_radius_spatial_nm:.1f} nm)")
 
     def write(self, out_dir: str | Path, *, figures: bool = True) -> list[Path]:
         """Every file of ``endoforce invert``: :meth:`write_files` and summary.json."""
@@ -234,12 +264,16 @@ class InversionRun:
     def write_files(self, out_dir: str | Path, *, figures: bool = True) -> list[Path]:
         """forces.csv, growth_profile.csv and, with ``figures``, growth_profile.png,
         growth_force_fit.png and growth_fig5.png of the regrown fit."""
+        from endoforce.app.deep_run import write_deep_outputs
         from endoforce.app.inverse_io import write_inversion_outputs
 
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
-        return [write_forces_csv(self.forces.balance, out / "forces.csv"),
-                *write_inversion_outputs(self.inversion, out, figures=figures)]
+        forces_csv = write_forces_csv(self.forces.balance, out / "forces.csv")
+        if self.s_nm is not None:
+            return [forces_csv, *write_deep_outputs(self.inversion, self.s_nm, out,
+                                                    figures=figures)]
+        return [forces_csv, *write_inversion_outputs(self.inversion, out, figures=figures)]
 
 
 @figures_beside(processes=2)
@@ -247,15 +281,29 @@ def inversion(params: Params | None = None, *, method: str = "gauss-newton",
               linear: bool = False, options: InversionOptions | None = None,
               wall: str = "continuum", forces_run: ForcesRun | None = None,
               out_dir: str | Path | None = None, figures: bool = True,
-              progress: Progress = quiet) -> InversionRun:
+              progress: Progress = quiet, **forces_options: Any) -> InversionRun:
     """Growth profile g(R) whose simulated force matches f_A: ``endoforce invert``
-    (docs/model.md §8). Runs the forces stage first unless ``forces_run`` is given."""
+    (docs/model.md §8). Runs the forces stage first unless ``forces_run`` is given (with
+    ``forces_options``, e.g. ``profiles``, ``voxel_nm``: :func:`forces`). A membrane that is
+    not a graph gets the deep fit along s instead (docs/model.md §12.9,
+    :func:`endoforce.app.deep_run.deep_inversion`; ``method``, ``linear`` and ``options``
+    are the flat fit's)."""
     from endoforce.inverse import InversionOptions, invert
 
     t0 = time.perf_counter()
     params = Params() if params is None else params
     if forces_run is None:
-        forces_run = forces(params, wall=wall, figures=False, progress=progress)
+        forces_run = forces(params, wall=wall, figures=False, progress=progress,
+                            **forces_options)
+    if not forces_run.is_graph:
+        from endoforce.app.deep_run import deep_inversion
+
+        fit, s_nm = deep_inversion(forces_run, params, progress)
+        result = InversionRun(forces=forces_run, inversion=fit, s_nm=s_nm,
+                              elapsed_s=time.perf_counter() - t0)
+        if out_dir is not None:
+            result.write(out_dir, figures=figures)
+        return result
     progress(f"inversion: method {method}, {'linear-strain' if linear else 'nonlinear'}, "
              f"mu_A = {params.mu_A:g} MPa")
     fit = invert(forces_run.balance.r_nm, forces_run.balance.f_A_mpa, params, method=method,

@@ -1,0 +1,101 @@
+"""The growth fit of a site whose membrane is not a graph (docs/model.md §12.9, §10):
+``endoforce invert`` and ``endoforce run`` take this path when the forces stage's membrane is
+a meridian of any depth (the arc-length spline of a deep pit), and the paper's flat-face fit
+(docs/model.md §8) otherwise.
+
+The inputs are those of ``scripts/deep_network_numbers.py`` on a traced site: the forces
+stage's meridian (s, r, z, psi) as the network's face (:class:`DeepFace`, cut at the sphere
+R_A), the required normal force f_A . n along s as the target, compared along the whole face
+(a traced site's wall model gives f_A everywhere, so no contact-line cut), with the bonded face
+(the network glued to the membrane: the slipping face's linearised condition lets it leave the
+membrane by more than its thickness, docs/deepnetwork.md).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from endoforce.app.background import Worker, draw_now, job
+from endoforce.results import Progress, quiet
+
+if TYPE_CHECKING:
+    from endoforce.app.forces_run import ForcesRun
+    from endoforce.inverse.inversion import InversionResult
+    from endoforce.params import Params
+
+#: The face condition of the deep fit (docs/model.md §12.9; why: the module docstring).
+DEEP_FACE = "bonded"
+
+
+def deep_inversion(forces_run: ForcesRun, params: Params, progress: Progress = quiet
+                   ) -> tuple[InversionResult, np.ndarray]:
+    """The deep fit (:func:`endoforce.inverse.deep.invert_deep`) of a forces stage whose
+    membrane is not a graph; returns the fit (on the grid of the area radius rho) and the
+    face's arc length s of each grid point, nm. ValueError when the meridian does not reach
+    the network's sphere R_A (docs/model.md §12.9)."""
+    from endoforce.actin.deep_body import DeepOptions
+    from endoforce.actin.deep_face import DeepFace
+    from endoforce.inverse.deep import invert_deep
+
+    b = forces_run.balance
+    m = b.meridian
+    face = DeepFace.from_meridian(m.s_nm, m.r_nm, m.z_nm, m.psi, params.R_A)
+    progress(f"deep growth fit: the membrane is not a graph (depth {m.depth_nm:.1f} nm); face "
+             f"{face.length_nm:.0f} nm along s, {DEEP_FACE} (docs/model.md §12.9)")
+    fit = invert_deep(face, m.s_nm, b.state.f_A_n_mpa, params,
+                      options=DeepOptions(face=DEEP_FACE), progress=progress)
+    progress(f"deep growth fit: {fit.status}, E_A = {fit.E_A:.4f} ({fit.message})")
+    return fit, np.asarray(face.arc_length_at_area_radius(fit.r_nm), dtype=float)
+
+
+def deep_summary(s_nm: np.ndarray) -> dict[str, object]:
+    """The deep fit's keys beside the fit's own (``inversion_summary``): the model, its face
+    and how far along s the force was compared (``s_nm``: the fit's grid along s)."""
+    return {"growth_model": "deep", "growth_face": DEEP_FACE,
+            "growth_compared_s_nm": float(s_nm[-1])}
+
+
+def deep_failure(fit: InversionResult | None) -> str | None:
+    """Why a deep fit is not to be trusted (not converged), or None."""
+    if fit is None or str(fit.status) == "converged":
+        return None
+    return f"deep growth fit {fit.status}: {fit.message} (E_A = {fit.E_A:.4f})"
+
+
+def deep_headline(fit: InversionResult) -> str:
+    """One line on a deep fit: its status, E_A, mass, strain and, when it is not admissible
+    (docs/model.md §8), why."""
+    line = (f"deep growth fit ({fit.status}): E_A = {fit.E_A:.3f}, added subunits "
+            f"{fit.budget.added_subunits:.0f}, max strain {fit.max_strain:.2f}")
+    a = fit.admissibility
+    return line if a is None or a.admissible else f"{line}; {a.reason}"
+
+
+def write_deep_outputs(fit: InversionResult, s_nm: np.ndarray, out_dir: str | Path, *,
+                       figures: bool = True, worker: Worker | None = None) -> list[Path]:
+    """growth_profile.csv along the face (s_nm, rho_nm, q, g, f_target_mpa, f_sim_mpa: the
+    arc length, the area radius of the fit's grid, the growth amount, q normalised to [0, 1],
+    the required and the fitted normal force, MPa) and, with ``figures``,
+    growth_profile.png (g and the forces along s)."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    q = np.asarray(fit.q, dtype=float)
+    span = float(q.max() - q.min())
+    g = (q - q.min()) / span if span > 0 else np.zeros_like(q)
+    cols = {"s_nm": s_nm, "rho_nm": fit.r_nm, "q": q, "g": g,
+            "f_target_mpa": fit.f_target_mpa, "f_sim_mpa": fit.f_sim_mpa}
+    path = out / "growth_profile.csv"
+    rows = [",".join(cols)]
+    rows += [",".join(f"{v:.6g}" for v in row)
+             for row in zip(*(np.asarray(c, dtype=float) for c in cols.values()), strict=True)]
+    path.write_text("\n".join(rows) + "\n")
+    paths = [path]
+    if figures:
+        paths += draw_now([job("endoforce.app.deep_figures:plot_deep_growth", np.asarray(s_nm),
+                               g, np.asarray(fit.f_target_mpa), np.asarray(fit.f_sim_mpa),
+                               float(fit.E_A), str(fit.status),
+                               path=out / "growth_profile.png", bbox_inches="tight")], worker)
+    return paths
