@@ -20,6 +20,7 @@ from endoforce.app.cli_options import (  # noqa: F401 (the option types of the c
     BandsOpt,
     BaseChoice,
     BaseOpt,
+    BaseRadiusOpt,
     CoatAlongChoice,
     CoatAlongOpt,
     CoatChoice,
@@ -36,6 +37,7 @@ from endoforce.app.cli_options import (  # noqa: F401 (the option types of the c
     ForcesWallOpt,
     GrowthFrameChoice,
     GrowthFrameOpt,
+    GrowthProfileOpt,
     HFaceOpt,
     InvertMethod,
     InvertMethodOpt,
@@ -56,6 +58,7 @@ from endoforce.app.cli_options import (  # noqa: F401 (the option types of the c
     SchedulerOpt,
     SeedOpt,
     SetOpt,
+    ShapeCoatOpt,
     SiteInputsArg,
     TargetOpt,
     VoxelOpt,
@@ -63,13 +66,13 @@ from endoforce.app.cli_options import (  # noqa: F401 (the option types of the c
     WallChoice,
     WorkersOpt,
     growth_options_of,
+    load_params,
     pipeline_growth_options,
 )
 
 # Only light modules at import time (--help must not load scipy, NGSolve or matplotlib; the
 # command bodies import what they need: tests/test_cli.py checks it).
 from endoforce.choices import PSI_FIT_MAX_NM
-from endoforce.params import Params
 
 # rich_markup_mode=None: help text is printed literally. With markup on, rich swallows bracketed
 # text such as "h_W [nm]" or "a [params] table" as if it were a style tag.
@@ -135,12 +138,6 @@ def _beside(enabled: bool, processes: int = 1) -> Iterator[None]:
             yield
     except DrawingError as exc:
         _fail(str(exc), code=3)
-
-
-def load_params(set_: list[str] | None, params_file: Path | None) -> Params:
-    """Params from ``--params-file`` (if given), then the ``--set`` overrides."""
-    base = Params() if params_file is None else Params.from_toml(params_file)
-    return base.with_overrides(set_ or [])
 
 
 @app.command()
@@ -232,13 +229,9 @@ def shape(
     force_area_nm2: ForceAreaOpt = 4 * 3.141592653589793,
     force_direction: Annotated[str, typer.Option(
         help="Direction of the actin force: axial or normal (docs/model.md §12.4).")] = "axial",
-    coat: Annotated[str, typer.Option(
-        help="off, or the coat of the parameters (cgp_variant, kappa_CGP, H0, gamma, s0) along "
-             "arc length (arc) or membrane area (area); always the full coat.")] = "off",
+    coat: ShapeCoatOpt = "off",
     base: BaseOpt = BaseChoice.contact,
-    base_radius_nm: Annotated[float | None, typer.Option(
-        help="R_b, where the wall holds the membrane (the far field's radius with --base far), "
-             "nm. Default: 100 (contact), 8 (fixed, free), 400 (far).")] = None,
+    base_radius_nm: BaseRadiusOpt = None,
     figures: FiguresOpt = True,
     set_: SetOpt = None,
     params_file: ParamsFileOpt = None,
@@ -269,9 +262,7 @@ def shape(
 
 @app.command()
 def growth(
-    profile: Annotated[str, typer.Option(
-        help="Growth profile g(R): 'tanh' (the paper's start, r0 = 52.5 nm, eta = 0.16/nm) or "
-             "a CSV with columns r_nm, g.")] = "tanh",
+    profile: GrowthProfileOpt = "tanh",
     out: OutOpt = Path("endoforce-out"),
     t: Annotated[float | None, typer.Option("--t", help="Stop at this load factor t.")] = None,
     peak_pull_mpa: PeakPullOpt = None,
@@ -316,11 +307,12 @@ def invert_cmd(
     out: OutOpt = Path("endoforce-out"),
     method: InvertMethodOpt = InvertMethod.gauss_newton,
     linear: LinearFitOpt = False,
-    wall: InvertWallOpt = WallChoice.continuum,
+    wall: InvertWallOpt = ForcesWallChoice.continuum,
     h_face_nm: HFaceOpt = None,
     growth_frame: GrowthFrameOpt = GrowthFrameChoice.material,
     profiles: ProfilesOpt = None,
     voxel_nm: VoxelOpt = None,
+    profile_fit: ProfileFitOpt = ProfileFitChoice.auto,
     figures: FiguresOpt = True,
     set_: SetOpt = None,
     params_file: ParamsFileOpt = None,
@@ -340,7 +332,7 @@ def invert_cmd(
                                                growth_frame=growth_frame))
     res = _guarded(inversion, params, method=method.value, linear=linear, options=options,
                    wall=wall.value, out_dir=out, figures=figures, progress=_log,
-                   profiles=profiles, voxel_nm=voxel_nm)
+                   profiles=profiles, voxel_nm=voxel_nm, profile_fit=profile_fit.value)
     console.print(f"[green]{escape(res.headline())}[/]; wrote {escape(str(out))}")
     if (why := res.deep_failure()) is not None:  # exit 3, files written (docs/model.md §10)
         _fail(why, code=3)
@@ -351,13 +343,14 @@ def run(
     out: OutOpt = Path("endoforce-out"),
     method: Annotated[InvertMethod, typer.Option(help="Inversion method.")] =
         InvertMethod.gauss_newton,
-    wall: Annotated[WallChoice, typer.Option(help="Wall model.")] = WallChoice.continuum,
+    wall: InvertWallOpt = ForcesWallChoice.continuum,
     h_face_nm: HFaceOpt = None,
     growth_frame: GrowthFrameOpt = GrowthFrameChoice.material,
     linear_fit: RunLinearFitOpt = True,
     bands: RunBandsOpt = None,
     profiles: ProfilesOpt = None,
     voxel_nm: VoxelOpt = None,
+    profile_fit: ProfileFitOpt = ProfileFitChoice.auto,
     vtk: VtkOpt = False,
     figures: RunFiguresOpt = True,
     set_: SetOpt = None,
@@ -372,7 +365,8 @@ def run(
     growth_options = _guarded(pipeline_growth_options, h_face_nm, growth_frame)
     res = _guarded(run_pipeline, params, out_dir=out, method=method.value, wall=wall.value,
                    growth_options=growth_options, linear_fit=linear_fit, bands=bands,
-                   vtk=vtk, figures=figures, progress=_log, profiles=profiles, voxel_nm=voxel_nm)
+                   vtk=vtk, figures=figures, progress=_log, profiles=profiles, voxel_nm=voxel_nm,
+                   profile_fit=profile_fit.value)
     console.print(f"[green]{escape(res.headline())}[/]; report: {escape(str(out))}/report.html")
     if (why := res.deep_failure()) is not None:
         _fail(why, code=3)

@@ -24,7 +24,7 @@ from endoforce.choices import (
     PROFILE_FITS,
     WALL_MODELS,
 )
-from endoforce.params import describe
+from endoforce.params import Params, describe
 
 _PARAM_HELP = ("Override a parameter, NAME=VALUE in canonical units (nm, MPa, pN*nm, pN/nm) or "
                "with a unit suffix (e.g. P0=1.0, E_W=55, kappa_CGP=285kBT, sigma=1e-4N/m). "
@@ -131,7 +131,18 @@ InvertMethod = _choices("InvertMethod", *INVERSION_METHODS.offered)
 InvertMethodOpt = Annotated[InvertMethod, typer.Option(
     help="gauss-newton (Levenberg-Marquardt with FE sensitivities) or paper (the paper's "
          "LGT corrections).")]
-InvertWallOpt = Annotated[WallChoice, typer.Option(help="Wall model of the forces stage.")]
+InvertWallOpt = Annotated[ForcesWallChoice, typer.Option(
+    help="Wall model of the forces stage: continuum, spring, or on a membrane that is not a "
+         "graph (the deep fit, docs/model.md §12.9) also rigid or none (wall-free cells).")]
+GrowthProfileOpt = Annotated[str, typer.Option(
+    help="Growth profile g(R): 'tanh' (the paper's start, r0 = 52.5 nm, eta = 0.16/nm) or "
+         "a CSV with columns r_nm, g.")]
+ShapeCoatOpt = Annotated[str, typer.Option(
+    help="off, or the coat of the parameters (cgp_variant, kappa_CGP, H0, gamma, s0) along "
+         "arc length (arc) or membrane area (area); always the full coat.")]
+BaseRadiusOpt = Annotated[float | None, typer.Option(
+    help="R_b, where the wall holds the membrane (the far field's radius with --base far), "
+         "nm. Default: 100 (contact), 8 (fixed, free), 400 (far).")]
 RunLinearFitOpt = Annotated[bool, typer.Option(
     "--linear-fit/--no-linear-fit", help="Also run the paper's linear-strain normalised fit "
                                          "(its Fig. 7; under a second; not on a membrane that "
@@ -180,3 +191,9 @@ def pipeline_growth_options(h_face_nm: float | None, growth_frame: Any) -> Any:
     if h_face_nm is None and str(getattr(growth_frame, "value", growth_frame)) == "material":
         return None
     return growth_options_of(h_face_nm, growth_frame=growth_frame)
+
+
+def load_params(set_: list[str] | None, params_file: Path | None) -> Params:
+    """Params from ``--params-file`` (if given), then the ``--set`` overrides."""
+    base = Params() if params_file is None else Params.from_toml(params_file)
+    return base.with_overrides(set_ or [])

@@ -30,6 +30,18 @@ if TYPE_CHECKING:
 DEEP_FACE = "bonded"
 
 
+def check_flat_wall(wall: str) -> None:
+    """The paper's flat fit (docs/model.md §8) of a graph takes the graph path's walls only;
+    ValueError for the others (rigid, none: membranes that are not graphs, the deep fit)."""
+    from endoforce.choices import WALL_MODELS
+
+    if wall not in WALL_MODELS:
+        raise ValueError(f"wall {wall!r}: the membrane is a graph, whose growth fit (the "
+                         f"paper's, docs/model.md §8) takes the wall {' or '.join(WALL_MODELS)}"
+                         "; the walls rigid and none are for membranes that are not graphs "
+                         "(the deep fit, §12.9)")
+
+
 def deep_inversion(forces_run: ForcesRun, params: Params, progress: Progress = quiet
                    ) -> tuple[InversionResult, np.ndarray]:
     """The deep fit (:func:`endoforce.inverse.deep.invert_deep`) of a forces stage whose
@@ -79,7 +91,7 @@ def write_deep_outputs(fit: InversionResult, s_nm: np.ndarray, out_dir: str | Pa
     """growth_profile.csv along the face (s_nm, rho_nm, q, g, f_target_mpa, f_sim_mpa: the
     arc length, the area radius of the fit's grid, the growth amount, q normalised to [0, 1],
     the required and the fitted normal force, MPa) and, with ``figures``,
-    growth_profile.png (g and the forces along s)."""
+    deep_growth_profile.png (g and the forces along s)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     q = np.asarray(fit.q, dtype=float)
@@ -97,5 +109,5 @@ def write_deep_outputs(fit: InversionResult, s_nm: np.ndarray, out_dir: str | Pa
         paths += draw_now([job("endoforce.app.deep_figures:plot_deep_growth", np.asarray(s_nm),
                                g, np.asarray(fit.f_target_mpa), np.asarray(fit.f_sim_mpa),
                                float(fit.E_A), str(fit.status),
-                               path=out / "growth_profile.png", bbox_inches="tight")], worker)
+                               path=out / "deep_growth_profile.png", bbox_inches="tight")], worker)
     return paths

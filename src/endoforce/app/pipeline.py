@@ -175,6 +175,7 @@ def run(params: Params | None = None, *, out_dir: str | Path | None = None,
     RunResult
     """
     from endoforce.actin.options import GrowthOptions
+    from endoforce.app.deep_run import check_flat_wall
     from endoforce.app.inverse_io import inversion_figure_jobs, write_inversion_outputs
     from endoforce.forces.estimates import all_estimates
     from endoforce.inverse import InversionOptions, invert
@@ -215,6 +216,7 @@ def run(params: Params | None = None, *, out_dir: str | Path | None = None,
                                     bands_source=None if bands is None else str(bands)))
         if not stage.is_graph:  # a membrane of any depth: the deep fit along s (§12.9)
             return _deep_fit(result, params, out, figures, worker, timed, finished, progress)
+        check_flat_wall(wall)
         b = stage.balance
         linear = None
         if linear_fit:

@@ -48,6 +48,9 @@ CAPTIONS = {
                                "(normalised).",
     "growth_profile": "Fig. 9a analogue: full-magnitude growth profile g(R), nonlinear model.",
     "growth_force_fit": "Fig. 9b analogue: simulated vs required force at full magnitude.",
+    "deep_growth_profile": "Beyond the paper: the growth profile g along the arc length s of a "
+                           "membrane that is not a graph (the deep fit, bonded face, "
+                           "docs/model.md §12.9) and its required and fitted normal force.",
     "growth_fig5": "Fig. 5 analogue: growth G_zz and Cauchy sigma_zz on the deformed network.",
     "growth_added_volume": "Beyond the paper: where the growth makes new network, det G - 1 on "
                            "the reference and deformed body, and the added subunits against "

@@ -304,6 +304,9 @@ def inversion(params: Params | None = None, *, method: str = "gauss-newton",
         if out_dir is not None:
             result.write(out_dir, figures=figures)
         return result
+    from endoforce.app.deep_run import check_flat_wall
+
+    check_flat_wall(forces_run.balance.wall_model)
     progress(f"inversion: method {method}, {'linear-strain' if linear else 'nonlinear'}, "
              f"mu_A = {params.mu_A:g} MPa")
     fit = invert(forces_run.balance.r_nm, forces_run.balance.f_A_mpa, params, method=method,
