@@ -126,6 +126,8 @@ def test_run_fits_the_growth_along_s_of_a_deep_pit(pit, tmp_path):
     assert e == pytest.approx(summary["E_A"], rel=1e-4)
     for name in ("forces.csv", "deep_growth_profile.png", "report.html"):
         assert (out / name).stat().st_size > 0, name
+    report = (out / "report.html").read_text()
+    assert "the deep fit, bonded face" in report and "Hole radius" not in report
 
 
 def test_a_graph_with_a_wall_of_deep_membranes_only_is_a_clear_input_error(tmp_path):

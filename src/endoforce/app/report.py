@@ -30,6 +30,10 @@ HEADLINE = (
 )
 
 
+#: HEADLINE rows of the flat fit's descriptors of g(R), left out after the deep fit.
+FLAT_ONLY = ("E_A_reference", "hole_radius_nm", "hole_radius_spatial_nm", "width_20_80_relative")
+
+
 #: Captions of the figures a run writes, keyed by file stem, with the paper figure they mirror
 #: (docs/model.md §10, Files): the full-magnitude fit is the paper's Fig. 9, (a) g and (b) the
 #: forces; the linear-strain normalised fit its Fig. 7.
@@ -152,10 +156,12 @@ def write_report(summary: dict[str, Any], figures: Sequence[Path], path: str | P
     and buckling forces, the growth fit's mass budget, the paper's Discussion recomputed, the
     figures (embedded as base64 PNG) and every parameter used."""
     path = Path(path)
+    # the deep fit's (docs/model.md §12.9) hole radius and widths mean nothing along a pit
+    skip = set(FLAT_ONLY) if summary.get("growth_model") == "deep" else set()
     rows = "".join(
         f"<tr><td>{html.escape(label)}</td><td>{_fmt(summary[key])}</td><td>{unit}</td>"
         f"<td>{paper or ''}</td></tr>"
-        for key, label, unit, paper in HEADLINE if key in summary)
+        for key, label, unit, paper in HEADLINE if key in summary and key not in skip)
     est = summary.get("estimates", {})
     est_rows = ""
     if est:
