@@ -135,3 +135,12 @@ def test_a_graph_with_a_wall_of_deep_membranes_only_is_a_clear_input_error(tmp_p
                               str(tmp_path)])
     assert res.exit_code == 2, res.output
     assert "takes the wall continuum or spring" in res.output
+
+
+def test_the_flat_fits_method_and_linear_mode_are_refused_on_a_deep_pit(pit):
+    """The deep fit is Gauss-Newton on the nonlinear network: asking a deep site for the
+    paper's method or the linear mode is an error naming why (exit 2), not silently ignored."""
+    got = runner.invoke(app, ["invert", "--profiles", str(pit), "--linear", "--wall", "spring",
+                              "--out", "unused"])
+    assert got.exit_code == 2, got.output
+    assert "deep fit" in got.output

@@ -298,6 +298,12 @@ def inversion(params: Params | None = None, *, method: str = "gauss-newton",
     if not forces_run.is_graph:
         from endoforce.app.deep_run import deep_inversion
 
+        if method != "gauss-newton" or linear:
+            raise ValueError(f"method={method!r}, linear={linear}: a membrane that is not a "
+                             "graph gets the deep fit (docs/model.md §12.9), which is "
+                             "Gauss-Newton on the nonlinear network only")
+        if options is not None and options != InversionOptions():
+            progress("the deep fit keeps its own options; the flat fit's are not used")
         fit, s_nm = deep_inversion(forces_run, params, progress)
         result = InversionRun(forces=forces_run, inversion=fit, s_nm=s_nm,
                               elapsed_s=time.perf_counter() - t0)
