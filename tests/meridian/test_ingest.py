@@ -161,17 +161,23 @@ def test_bootstrap_draws_of_halves_change_the_mean_plausibly(noisy):
     depths = [d.meridian.depth_nm for d in draws]
     psi_mean = (mean.meridian.s_nm, mean.meridian.psi)
     assert len(set(depths)) == 3 and all(np.isfinite(depths))
+    # each draw chooses its own weight by CV over contours (a repeat is left out as one unit):
+    # the full fit's weight reused would leave the smoothing's scatter out of the bands
+    assert mean.smoothing_criterion == "cv"
+    assert all(d.smoothing_criterion == "cv" for d in draws)
+    assert len({d.smoothing for d in draws} | {mean.smoothing}) == 4
     for d in draws:
-        assert d.smoothing == mean.smoothing  # the full set's GCV weight
         assert d.meridian.depth_nm != mean.meridian.depth_nm
         assert d.meridian.depth_nm == pytest.approx(mean.meridian.depth_nm, abs=1.0)
         s = np.linspace(0.0, 220.0, 500)
         dpsi = np.interp(s, d.meridian.s_nm, d.meridian.psi) - np.interp(s, *psi_mean)
         assert 0 < np.max(np.abs(dpsi)) < 0.02
-    # a draw of every half once is the full fit
+    # a draw of every half once is the full fit, its weight chosen the same way
     same = ms.mean(range(len(ms.halves)))
-    # (to the fit's convergence: 1.2e-6 nm apart, the full fit's lam chosen, the draw's held)
+    assert same.smoothing == pytest.approx(mean.smoothing, rel=1e-3)
     assert same.meridian.depth_nm == pytest.approx(mean.meridian.depth_nm, abs=1e-5)
+    # a fixed weight is still the caller's
+    assert ms.mean([0, 1, 1, 2], smoothing=mean.smoothing).smoothing_criterion == "fixed"
     assert ms.mean() is mean  # fitted once
     with pytest.raises(ProfileError, match="out of range"):
         ms.mean([0, 1, 99])

@@ -263,3 +263,30 @@ def test_forces_switches_reach_the_one_balance_at_every_depth():
     with pytest.raises(ValueError, match=r"membrane=False .* flat coat or none only"):
         stages.forces(Params(), wall="spring", coat="full", include_membrane=False,
                       figures=False)
+
+
+
+def test_band_draws_choose_their_own_smoothing():
+    """`--bands` on the any-depth path: each draw's meridian is the draw's own fit, its
+    smoothing weight chosen on the draw by CV over contours (docs/model.md §12.7 "Bands"), not
+    the full fit's weight reused (which left the smoothing's scatter out of the bands)."""
+    from endoforce.forces.meridian import Meridian
+    from endoforce.forces.meridian.synthetic import synthetic_contours
+    from endoforce.forces.shape import GaussianShape
+    from endoforce.forces.stage import required_force
+    from endoforce.forces.tracings import TracedProfile
+    from endoforce.params import BETA_DEFAULT
+
+    dimple = Meridian.from_graph(GaussianShape(8.8, BETA_DEFAULT), np.linspace(0.0, 100.0, 501))
+    profiles = [TracedProfile(f"c{i}", x, z) for i, (x, z) in enumerate(
+        synthetic_contours(dimple, 6, noise_nm=0.3, spacing_nm=2.0, seed=2))]
+    params = Params(P0=0.0, **MAMMALIAN)
+    options = dict(profiles=profiles, wall="none", profile_fit="spline")
+    run = required_force(params, bands=2, seed=5, **options)
+    full = run.meridian_fit
+    assert full.smoothing_criterion == "cv" and run.bands.n_failed == 0
+    for i, d in enumerate(bootstrap_draws(len(full.halves), 2, seed=5)):
+        draw = required_force(params, halves=d.halves, **options)
+        assert draw.meridian_fit.smoothing_criterion == "cv"
+        assert draw.meridian_fit.smoothing != pytest.approx(full.smoothing, rel=1e-3)
+        assert run.bands.samples["F_axial_pN"][i] == draw.balance.F_axial_pN

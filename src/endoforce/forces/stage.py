@@ -312,9 +312,9 @@ def _meridian_forces(params: Params, profiles: Sequence[Any], selection: str | N
                      voxel_nm: float | None, halves: Sequence[int] | None, bands: int,
                      seed: int, model: dict[str, Any], progress: Progress
                      ) -> tuple[ForceBalance, MeanMeridian, Bands | None, dict[str, ForceBalance]]:
-    """Traced halves of any depth -> the mean meridian (docs/model.md §12.1, at the full set's
-    smoothing weight for a draw ``halves``) -> its balance, with bands over the halves, and
-    when one meridian does not describe the site the balance of each side alone."""
+    """Traced halves of any depth -> the mean meridian (docs/model.md §12.1; a draw ``halves``
+    chooses its own smoothing weight, §12.7 "Bands") -> its balance, with bands over the halves,
+    and when one meridian does not describe the site the balance of each side alone."""
     from endoforce.forces.meridian.ingest import load_meridians
 
     loaded = load_meridians(profiles, voxel_nm=voxel_nm, selection=selection)
@@ -341,8 +341,7 @@ def _meridian_forces(params: Params, profiles: Sequence[Any], selection: str | N
         progress(f"bands: {bands} bootstrap draws over {len(loaded.halves)} halves")
         band = bootstrap_bands(
             len(loaded.halves),
-            lambda idx: solve_balance(loaded.mean(idx, smoothing=mean.smoothing).meridian,
-                                      params, **model), bands, seed)
+            lambda idx: solve_balance(loaded.mean(idx).meridian, params, **model), bands, seed)
         if band.n_failed:
             progress(f"bands: {band.n_failed} of {bands} draws failed ({band.errors[0]})")
     return balance, mean, band, sides

@@ -185,15 +185,13 @@ class MeridianSet:
         """The mean meridian of every half, or of the halves ``indices`` (a bootstrap draw,
         repeats allowed: a half drawn k times weighs k).
 
-        ``smoothing``: a fixed penalty weight (nm^2). Without it the full set's is chosen by GCV,
-        and a draw uses that same weight: GCV counts a repeated half as new data and would
-        under-smooth a draw, so the bands would show the criterion's scatter instead of the
-        data's."""
+        ``smoothing``: a fixed penalty weight (nm^2). Without it the data choose it, and a
+        draw by cross-validation over contours, which leaves a repeated half out as one unit
+        (docs/model.md §12.7 "Bands"); with GCV (under 6 contours), which counts a repeat as
+        new data and under-smooths, a draw keeps the full set's weight."""
         if indices is None:
-            if smoothing is None:
-                return self._gcv_mean
-            return fit_mean_meridian(self.halves, smoothing=smoothing, skipped=self.skipped,
-                                     **self._quality)
+            return self._gcv_mean if smoothing is None else fit_mean_meridian(
+                self.halves, smoothing=smoothing, skipped=self.skipped, **self._quality)
         n = len(self.halves)
         bad = [i for i in indices if not 0 <= i < n]
         if bad:
@@ -203,10 +201,12 @@ class MeridianSet:
         if len(order) < MIN_HALVES:
             raise ProfileError(f"the draw holds {len(order)} distinct halves; a mean meridian "
                                f"needs at least {MIN_HALVES}")
-        lam = self._gcv_mean.smoothing if smoothing is None else smoothing
+        cv = smoothing is None and self._gcv_mean.smoothing_criterion == "cv"
+        lam = smoothing if smoothing is not None or cv else self._gcv_mean.smoothing
         return fit_mean_meridian([self.halves[i] for i in order],
-                                 weights=[float(counts[i]) for i in order],
-                                 smoothing=lam, skipped=self.skipped, **self._quality)
+                                 weights=[float(counts[i]) for i in order], smoothing=lam,
+                                 criterion="cv" if cv else None, skipped=self.skipped,
+                                 **self._quality)
 
     @property
     def _quality(self) -> dict[str, float]:
@@ -384,14 +384,14 @@ def fit_mean_meridian(halves: Sequence[MeridianHalf], *, weights: Sequence[float
                       smoothing: float | None = None, skipped: Sequence[SkippedContour] = (),
                       knot_spacing_nm: float | None = None,
                       grid_step_nm: float = GRID_STEP_NM, min_halves: int = MIN_HALVES,
-                      asymmetry_nm: float | None = None,
-                      scatter_nm: float | None = None) -> MeanMeridian:
+                      asymmetry_nm: float | None = None, scatter_nm: float | None = None,
+                      criterion: str | None = None) -> MeanMeridian:
     """One psi(s) through all ``halves`` (module docstring step 4) as a :class:`MeanMeridian`.
 
     ``weights`` (one per half) counts bootstrap repeats; ``smoothing`` fixes the penalty weight
-    (nm^2) instead of choosing it by GCV. ``knot_spacing_nm`` defaults to
-    max(:data:`~endoforce.forces.meridian.spline.KNOT_SPACING_NM`, half the median point
-    spacing): knots finer than the tracing's points only add freedom the data cannot fix.
+    (nm^2) instead of choosing it by ``criterion`` (:func:`fit_psi`'s). ``knot_spacing_nm``:
+    max(KNOT_SPACING_NM, half the median point spacing) by default (finer knots only add
+    freedom the data cannot fix).
     ``min_halves``: fewest halves (1 for the fit of one side alone). ``asymmetry_nm`` and
     ``scatter_nm`` default to the halves' contour axes (:func:`site_quality`); 3-D points,
     whose halves are sectors, give their own.
@@ -410,7 +410,7 @@ def fit_mean_meridian(halves: Sequence[MeridianHalf], *, weights: Sequence[float
         spacing = np.median(np.concatenate([np.hypot(np.diff(h.r_nm), np.diff(h.z_nm))
                                             for h in halves]))
         knot_spacing_nm = max(KNOT_SPACING_NM, KNOT_SPACING_POINTS * float(spacing))
-    fit = fit_psi(points, smoothing=smoothing, knot_spacing_nm=knot_spacing_nm)
+    fit = fit_psi(points, smoothing=smoothing, knot_spacing_nm=knot_spacing_nm, criterion=criterion)
     w = np.array([p.weight for p in points])
     # To the arc length that at least half of the halves reach (their weighted median end), as
     # fitted (footpoints) and as traced (first guess): a half that strays from the curve near

@@ -1,0 +1,274 @@
+"""Coverage of the bootstrap bands (docs/model.md §12.7 "Bands"): how often the 5-95 % band of
+``endoforce forces --bands N`` holds the true force, over noise seeds of synthetic tracings.
+
+The truth is the imposed pull of the forward solver (the closed loop of docs/anydepth.md, "The
+forward solver and the closed loop"): forward shapes without turgor (:data:`SHAPES`, the closed
+loop's noisy cases) are traced as :data:`N_CONTOURS` contours with :data:`NOISE_NM` of Gaussian
+noise (``endoforce.forces.meridian.synthetic.synthetic_contours``, one noise seed per row) and
+read back by :func:`endoforce.forces.stage.required_force` with :data:`N_DRAWS` bootstrap draws,
+each draw choosing its own smoothing weight. Beside them, from the same draws, the bands as they
+were before (every draw at the full fit's weight), for comparison.
+
+F_A (the pulling region) is counted only where the clean tracing's F_A recovers the imposed force
+to :data:`F_A_CLEAN_REL` (the closed loop's 2 %): elsewhere the pulling region of the traced
+meridian is not the forward's, and no band about it can hold the truth.
+
+docs/anydepth.md holds the table between ``<!-- numbers:band_coverage -->`` and
+``<!-- /numbers:band_coverage -->``, rendered from benchmarks/band_coverage.json.
+
+Usage::
+
+    nice .venv/bin/python scripts/band_coverage.py --run 1:11 --out /tmp/a.json  # seeds 1-10
+    .venv/bin/python scripts/band_coverage.py --merge /tmp/a.json /tmp/b.json    # -> the JSON
+    .venv/bin/python scripts/band_coverage.py            # rewrite the docs block from the JSON
+    .venv/bin/python scripts/band_coverage.py --check    # recompute CHECK_ROWS, check the page
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+PAGE = REPO / "docs" / "anydepth.md"
+RESULTS = REPO / "benchmarks" / "band_coverage.json"
+#: (shape, depth nm) of the closed loop's forward shapes (the deepest coated one has a neck).
+SHAPES = (("bare", 120), ("coated", 20), ("coated", 250))
+N_CONTOURS = 12
+NOISE_NM = 0.5
+N_DRAWS = 20
+#: The band (the stage's BAND_PERCENTILES, 5-95 %) holds the truth in at least this fraction of
+#: the seeds (the issue's criterion).
+MIN_COVERAGE = 0.8
+#: F_A counts where the clean tracing (4 contours, no noise) recovers |F| to this (the closed
+#: loop's tolerance, tests/validation/test_closed_loop.py).
+F_A_CLEAN_REL = 0.02
+#: The rows ``--check`` recomputes: (shape, depth, seed); the shallow coated pit's seed 3 is the
+#: one whose band of the resultant missed before (docs/anydepth.md).
+CHECK_ROWS = (("coated", 20, 3), ("bare", 120, 1))
+#: ``--check``: a recomputed number matches the JSON's to this, pN (the fits are deterministic;
+#: the tolerance allows for other BLAS builds).
+CHECK_ABS_PN = 1e-3
+KEYS = ("F_axial_res_pN", "F_axial_pN", "F_A_pN")
+INVERSE = dict(wall="none", coat="full", coat_along="area", force_direction="normal",
+               profile_fit="spline")
+
+
+def forward_shapes() -> dict[tuple[str, int], Any]:
+    """(shape, depth) -> the forward solution nearest that depth (the closed loop's)."""
+    from endoforce.forces.coat import Coat
+    from endoforce.shapes.continuation import continuation
+    from endoforce.shapes.forward import ForwardProblem
+    from endoforce.shapes.loads import ActinLoad
+
+    out = {}
+    for shape, p in loop_params().items():
+        coat = Coat.from_params(p, along="area") if p.kappa_CGP > 0 else None
+        problem = ForwardProblem(kappa_B=p.kappa_B, lambda_far=p.sigma, coat=coat,
+                                 load=ActinLoad(area_nm2=2e3))
+        curve = continuation(problem, [20, 40, 60, 80, 100, 120, 140, 160, 180, 200, 220, 250,
+                                       270], control="arclength")
+        for s, d in SHAPES:
+            if s == shape:
+                out[s, d] = curve.nearest(d)
+    return out
+
+
+def loop_params() -> dict[str, Any]:
+    """The closed loop's membranes (scripts/anydepth_numbers.py ``loop_params``)."""
+    sys.path.insert(0, str(REPO / "scripts"))
+    try:
+        from anydepth_numbers import loop_params as params
+    finally:
+        sys.path.remove(str(REPO / "scripts"))
+    return params()
+
+
+def _profiles(meridian: Any, n: int, noise_nm: float, seed: int) -> list[Any]:
+    from endoforce.forces.meridian.synthetic import synthetic_contours
+    from endoforce.forces.tracings import TracedProfile
+
+    return [TracedProfile(f"synthetic-{i:02d}", x, z) for i, (x, z) in
+            enumerate(synthetic_contours(meridian, n, noise_nm, seed=seed), start=1)]
+
+
+def clean_row(shape: str, depth: int, sol: Any) -> dict[str, Any]:
+    """The clean tracing's forces (4 contours, no noise): does F_A recover the truth here?"""
+    from endoforce.forces.stage import required_force
+
+    run = required_force(loop_params()[shape], profiles=_profiles(sol.meridian, 4, 0.0, 1),
+                         **INVERSE)
+    return {"shape": shape, "depth": depth, "depth_nm": sol.depth_nm,
+            "neck_nm": sol.neck_radius_nm, "F_pN": sol.F_axial_pN,
+            "clean": {k: getattr(run.balance, k) for k in KEYS}}
+
+
+def seed_row(shape: str, depth: int, sol: Any, seed: int) -> dict[str, Any]:
+    """One noise seed: the forces and their bands, ``required_force(..., bands=N_DRAWS)``."""
+    from endoforce.forces.stage import BAND_KEYS, required_force
+
+    t0 = time.perf_counter()
+    run = required_force(loop_params()[shape], bands=N_DRAWS, **INVERSE,
+                         profiles=_profiles(sol.meridian, N_CONTOURS, NOISE_NM, seed))
+    return {"shape": shape, "depth": depth, "seed": seed, "elapsed_s": time.perf_counter() - t0,
+            "smoothing_nm2": run.meridian_fit.smoothing, "n_failed": run.bands.n_failed,
+            **{k: getattr(run.balance, k) for k in KEYS},
+            "band": {k: list(run.bands.bands.get(BAND_KEYS[k], (np.nan, np.nan)))
+                     for k in KEYS}}
+
+
+def before_row(shape: str, depth: int, sol: Any, seed: int) -> dict[str, Any]:
+    """The bands as they were before: the same draws, each at the full fit's weight."""
+    from endoforce.forces.balance import solve_balance
+    from endoforce.forces.meridian.ingest import load_meridians
+    from endoforce.forces.stage import BAND_KEYS, bootstrap_bands
+
+    p = loop_params()[shape]
+    t0 = time.perf_counter()
+    loaded = load_meridians(_profiles(sol.meridian, N_CONTOURS, NOISE_NM, seed))
+    lam = loaded.mean().smoothing
+    model = dict(wall="none", coat="full", coat_along="area", direction="normal")
+    old = bootstrap_bands(len(loaded.halves), lambda idx: solve_balance(
+        loaded.mean(idx, smoothing=lam).meridian, p, **model), N_DRAWS)
+    return {"shape": shape, "depth": depth, "seed": seed,
+            "before_elapsed_s": time.perf_counter() - t0,
+            "before_band": {k: list(old.bands.get(BAND_KEYS[k], (np.nan, np.nan)))
+                            for k in KEYS}}
+
+
+def run_rows(seeds: range, before: bool = False) -> dict[str, Any]:
+    """The rows of ``seeds`` for every shape: the current bands, or with ``before`` only the
+    bands of the same draws at the full fit's weight (a second, cheaper pass)."""
+    sols = forward_shapes()
+    out: dict[str, Any] = {"clean": [], "seeds": []}
+    for (shape, depth), sol in sols.items():
+        out["clean"].append(clean_row(shape, depth, sol))
+        for seed in seeds:
+            row = (before_row if before else seed_row)(shape, depth, sol, seed)
+            out["seeds"].append(row)
+            print(f"{shape} {depth} seed {seed}: {json.dumps(row)}", flush=True)
+    return out
+
+
+# ------------------------------------------------------------------------------ the table
+
+
+def _holds(band: list[float], truth: float) -> bool:
+    return bool(band[0] <= truth <= band[1])
+
+
+def coverage(results: dict[str, Any]) -> list[dict[str, Any]]:
+    """Per shape and force: the fraction of seeds whose band holds the truth, now and before,
+    the median band width, and the seeds' own scatter of the estimate."""
+    rows = []
+    for c in results["clean"]:
+        seeds = [r for r in results["seeds"] if (r["shape"], r["depth"]) == (c["shape"],
+                                                                                c["depth"])]
+        F = c["F_pN"]
+        truth = {"F_axial_res_pN": F, "F_axial_pN": F, "F_A_pN": abs(F)}
+        for k in KEYS:
+            counted = k != "F_A_pN" or abs(c["clean"][k] / abs(F) - 1) <= F_A_CLEAN_REL
+            est = np.array([r[k] for r in seeds])
+            rows.append({
+                "shape": c["shape"], "depth_nm": c["depth_nm"], "neck_nm": c["neck_nm"],
+                "key": k, "truth": truth[k], "clean": c["clean"][k], "counted": counted,
+                "n": len(seeds),
+                "now": float(np.mean([_holds(r["band"][k], truth[k]) for r in seeds])),
+                "before": float(np.mean([_holds(r["before_band"][k], truth[k])
+                                         for r in seeds])),
+                "width": float(np.median([np.diff(r["band"][k])[0] for r in seeds])),
+                "width_before": float(np.median([np.diff(r["before_band"][k])[0]
+                                                 for r in seeds])),
+                "bias": float(np.median(est) - truth[k]),
+                "spread": float(np.percentile(est, 95) - np.percentile(est, 5)),
+                "failed": int(sum(r["n_failed"] for r in seeds))})
+    return rows
+
+
+def render(results: dict[str, Any]) -> str:
+    names = {"F_axial_res_pN": "F_axial_res", "F_axial_pN": "F_axial", "F_A_pN": "F_A"}
+    lines = ["| shape | depth nm | neck nm | force | truth pN | clean | seeds | band holds "
+             "the truth: own smoothing per draw | before: the full fit's | median band width "
+             "pN (before) | the seeds' 5-95 % spread of the estimate pN | median estimate − "
+             "truth pN |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in coverage(results):
+        neck = "—" if r["neck_nm"] is None else f"{r['neck_nm']:.1f}"
+        now = f"{100 * r['now']:.0f} %"
+        if not r["counted"]:
+            now += " (not counted: clean F_A off)"
+        lines.append(f"| {r['shape']} | {r['depth_nm']:.0f} | {neck} | {names[r['key']]} | "
+                     f"{r['truth']:.3f} | {r['clean']:.3f} | {r['n']} | {now} | "
+                     f"{100 * r['before']:.0f} % | {r['width']:.2f} ({r['width_before']:.2f}) | "
+                     f"{r['spread']:.2f} | {r['bias']:+.2f} |")
+    cov = [r for r in coverage(results) if r["counted"]]
+    ok = [r for r in cov if r["now"] >= MIN_COVERAGE]
+    seeds = results["seeds"]
+    t = [r["elapsed_s"] for r in seeds]
+    lines += ["", f"{len(ok)} of the {len(cov)} counted bands hold the truth in at least "
+                  f"{100 * MIN_COVERAGE:.0f} % of the seeds ({N_CONTOURS} contours, "
+                  f"{NOISE_NM:g} nm noise, {N_DRAWS} draws, 5–95 %); failed draws "
+                  f"{sum(r['n_failed'] for r in seeds)} of {N_DRAWS * len(seeds)}. One seed's "
+                  f"forces with its bands took {np.median(t):.0f} s (median; "
+                  f"{sum(t) / 60:.0f} min for all {len(seeds)}, benchmarks/RESULTS.md)."]
+    return "\n".join(lines)
+
+
+def check(results: dict[str, Any]) -> int:
+    """Recompute :data:`CHECK_ROWS` (the current bands only) and compare with the JSON."""
+    sols = forward_shapes()
+    bad = []
+    for shape, depth, seed in CHECK_ROWS:
+        new = seed_row(shape, depth, sols[shape, depth], seed)
+        old = next(r for r in results["seeds"]
+                   if (r["shape"], r["depth"], r["seed"]) == (shape, depth, seed))
+        for k in KEYS:
+            pairs = [(new[k], old[k]), *zip(new["band"][k], old["band"][k], strict=True)]
+            if any(not np.isclose(a, b, rtol=0.0, atol=CHECK_ABS_PN) for a, b in pairs):
+                bad.append(f"{shape} {depth} seed {seed} {k}: now {new[k]:.4f} "
+                           f"{new['band'][k]}, the JSON {old[k]:.4f} {old['band'][k]}")
+    for line in bad:
+        print(line)
+    return 1 if bad else 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    from endoforce.app.docnumbers import update_page
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--check", action="store_true",
+                    help="recompute a few seeds against the JSON; exit 1 if the page is stale")
+    ap.add_argument("--run", metavar="A:B", help="compute seeds A to B-1 (with --out)")
+    ap.add_argument("--before", metavar="A:B",
+                    help="compute the bands before (the full fit's weight) of seeds A to B-1")
+    ap.add_argument("--out", type=Path, help="the JSON that --run or --before writes")
+    ap.add_argument("--merge", nargs="+", type=Path, help="merge --run outputs into the JSON")
+    args = ap.parse_args(argv)
+    if args.run or args.before:
+        a, b = (int(v) for v in (args.run or args.before).split(":"))
+        args.out.write_text(json.dumps(run_rows(range(a, b), bool(args.before)), indent=1))
+        return 0
+    if args.merge:
+        parts = [json.loads(p.read_text()) for p in args.merge]
+        rows: dict[tuple, dict[str, Any]] = {}
+        for r in (r for p in parts for r in p["seeds"]):
+            rows.setdefault((r["shape"], r["depth"], r["seed"]), {}).update(r)
+        merged = {"clean": parts[0]["clean"], "seeds": [rows[k] for k in sorted(rows)],
+                  "setup": {"shapes": SHAPES, "n_contours": N_CONTOURS, "noise_nm": NOISE_NM,
+                            "n_draws": N_DRAWS}}
+        RESULTS.write_text(json.dumps(merged, indent=1) + "\n")
+    results = json.loads(RESULTS.read_text())
+    stale = update_page(PAGE, {"band_coverage": render(results)}, check=args.check,
+                        label="docs/anydepth.md")
+    if args.check:
+        return max(stale, check(results))
+    return stale
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
