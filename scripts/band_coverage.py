@@ -142,12 +142,14 @@ def before_row(shape: str, depth: int, sol: Any, seed: int) -> dict[str, Any]:
                             for k in KEYS}}
 
 
-def run_rows(seeds: range, before: bool = False) -> dict[str, Any]:
-    """The rows of ``seeds`` for every shape: the current bands, or with ``before`` only the
-    bands of the same draws at the full fit's weight (a second, cheaper pass)."""
+def run_rows(seeds: range, before: bool = False, only: str | None = None) -> dict[str, Any]:
+    """The rows of ``seeds`` for every shape (``only``: "shape:depth"): the current bands, or
+    with ``before`` only the bands of the same draws at the full fit's weight (a second pass)."""
     sols = forward_shapes()
     out: dict[str, Any] = {"clean": [], "seeds": []}
     for (shape, depth), sol in sols.items():
+        if only not in (None, f"{shape}:{depth}"):
+            continue
         out["clean"].append(clean_row(shape, depth, sol))
         for seed in seeds:
             row = (before_row if before else seed_row)(shape, depth, sol, seed)
@@ -168,8 +170,11 @@ def coverage(results: dict[str, Any]) -> list[dict[str, Any]]:
     the median band width, and the seeds' own scatter of the estimate."""
     rows = []
     for c in results["clean"]:
-        seeds = [r for r in results["seeds"] if (r["shape"], r["depth"]) == (c["shape"],
-                                                                                c["depth"])]
+        seeds = [r for r in results["seeds"] if "band" in r
+                 and (r["shape"], r["depth"]) == (c["shape"], c["depth"])]
+        if not seeds:
+            continue
+        before = [r for r in seeds if "before_band" in r]
         F = c["F_pN"]
         truth = {"F_axial_res_pN": F, "F_axial_pN": F, "F_A_pN": abs(F)}
         for k in KEYS:
@@ -181,10 +186,11 @@ def coverage(results: dict[str, Any]) -> list[dict[str, Any]]:
                 "n": len(seeds),
                 "now": float(np.mean([_holds(r["band"][k], truth[k]) for r in seeds])),
                 "before": float(np.mean([_holds(r["before_band"][k], truth[k])
-                                         for r in seeds])),
+                                         for r in before])) if before else np.nan,
+                "n_before": len(before),
                 "width": float(np.median([np.diff(r["band"][k])[0] for r in seeds])),
                 "width_before": float(np.median([np.diff(r["before_band"][k])[0]
-                                                 for r in seeds])),
+                                                 for r in before])) if before else np.nan,
                 "bias": float(np.median(est) - truth[k]),
                 "spread": float(np.percentile(est, 95) - np.percentile(est, 5)),
                 "failed": int(sum(r["n_failed"] for r in seeds))})
@@ -202,20 +208,26 @@ def render(results: dict[str, Any]) -> str:
         now = f"{100 * r['now']:.0f} %"
         if not r["counted"]:
             now += " (not counted: clean F_A off)"
+        before = (f"{100 * r['before']:.0f} % of {r['n_before']}" if r["n_before"] else "—")
         lines.append(f"| {r['shape']} | {r['depth_nm']:.0f} | {neck} | {names[r['key']]} | "
-                     f"{r['truth']:.3f} | {r['clean']:.3f} | {r['n']} | {now} | "
-                     f"{100 * r['before']:.0f} % | {r['width']:.2f} ({r['width_before']:.2f}) | "
+                     f"{r['truth']:.3f} | {r['clean']:.3f} | {r['n']} | {now} | {before} | "
+                     f"{r['width']:.2f} ({r['width_before']:.2f}) | "
                      f"{r['spread']:.2f} | {r['bias']:+.2f} |")
     cov = [r for r in coverage(results) if r["counted"]]
     ok = [r for r in cov if r["now"] >= MIN_COVERAGE]
-    seeds = results["seeds"]
+    short = "; ".join(f"{r['shape']} {r['depth_nm']:.0f} nm {names[r['key']]} "
+                      f"{100 * r['now']:.0f} % (median estimate − truth {r['bias']:+.2f} pN, "
+                      f"median band width {r['width']:.2f} pN)"
+                      for r in cov if r["now"] < MIN_COVERAGE)
+    seeds = [r for r in results["seeds"] if "band" in r]
     t = [r["elapsed_s"] for r in seeds]
     lines += ["", f"{len(ok)} of the {len(cov)} counted bands hold the truth in at least "
                   f"{100 * MIN_COVERAGE:.0f} % of the seeds ({N_CONTOURS} contours, "
                   f"{NOISE_NM:g} nm noise, {N_DRAWS} draws, 5–95 %); failed draws "
                   f"{sum(r['n_failed'] for r in seeds)} of {N_DRAWS * len(seeds)}. One seed's "
                   f"forces with its bands took {np.median(t):.0f} s (median; "
-                  f"{sum(t) / 60:.0f} min for all {len(seeds)}, benchmarks/RESULTS.md)."]
+                  f"{sum(t) / 60:.0f} min for all {len(seeds)}, benchmarks/RESULTS.md)."
+                  + (f" Below {100 * MIN_COVERAGE:.0f} %: {short}." if short else "")]
     return "\n".join(lines)
 
 
@@ -237,6 +249,14 @@ def check(results: dict[str, Any]) -> int:
     return 1 if bad else 0
 
 
+def _read(path: Path) -> dict[str, Any]:
+    """A --run or --before output, or the rows its log printed (a run stopped early)."""
+    if path.suffix == ".json":
+        return json.loads(path.read_text())
+    return {"clean": [], "seeds": [json.loads(line.split(": ", 1)[1])
+                                   for line in path.read_text().splitlines() if " seed " in line]}
+
+
 def main(argv: list[str] | None = None) -> int:
     from endoforce.app.docnumbers import update_page
 
@@ -246,19 +266,24 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--run", metavar="A:B", help="compute seeds A to B-1 (with --out)")
     ap.add_argument("--before", metavar="A:B",
                     help="compute the bands before (the full fit's weight) of seeds A to B-1")
+    ap.add_argument("--shape", help="with --run or --before: only this shape:depth")
     ap.add_argument("--out", type=Path, help="the JSON that --run or --before writes")
     ap.add_argument("--merge", nargs="+", type=Path, help="merge --run outputs into the JSON")
     args = ap.parse_args(argv)
     if args.run or args.before:
         a, b = (int(v) for v in (args.run or args.before).split(":"))
-        args.out.write_text(json.dumps(run_rows(range(a, b), bool(args.before)), indent=1))
+        rows = run_rows(range(a, b), bool(args.before), args.shape)
+        args.out.write_text(json.dumps(rows, indent=1))
         return 0
     if args.merge:
-        parts = [json.loads(p.read_text()) for p in args.merge]
+        parts = [_read(p) for p in args.merge]
         rows: dict[tuple, dict[str, Any]] = {}
         for r in (r for p in parts for r in p["seeds"]):
             rows.setdefault((r["shape"], r["depth"], r["seed"]), {}).update(r)
-        merged = {"clean": parts[0]["clean"], "seeds": [rows[k] for k in sorted(rows)],
+        clean = next((p["clean"] for p in parts if p["clean"]), None) or [
+            clean_row(s, d, sol) for (s, d), sol in forward_shapes().items()]
+        merged = {"clean": clean,
+                  "seeds": [rows[k] for k in sorted(rows)],
                   "setup": {"shapes": SHAPES, "n_contours": N_CONTOURS, "noise_nm": NOISE_NM,
                             "n_draws": N_DRAWS}}
         RESULTS.write_text(json.dumps(merged, indent=1) + "\n")

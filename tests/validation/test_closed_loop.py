@@ -95,17 +95,19 @@ def test_clean_tracings_recover_the_imposed_force_within_two_percent(forward, tm
 @pytest.mark.slow
 @pytest.mark.parametrize(("shape", "depth"), [("bare", 120), ("coated", 20), ("coated", 250)])
 def test_noisy_tracings_bands_contain_the_imposed_force(forward, tmp_path, shape, depth):
-    """12 contours, 0.5 nm noise at 1 nm spacing, 20 bootstrap draws over the 24 halves (5-95 %).
-    Measured (seed 1; imposed / F_axial_res and band / F_axial and band, pN):
-    bare 120 nm  -7.54 / -7.43 [-7.71, -7.22] / -7.80 [-10.84, -4.75];
-    coated 20 nm +4.23 / +4.66 [+3.99, +5.31] / -8.24 [-23.58, +1.69];
-    coated 250 nm (neck) -7.24 / -7.29 [-7.64, -7.05] / -11.39 [-13.89, -8.55].
-    The resultant's band holds the imposed force and is 0.5-1.3 pN wide; F_axial's (one point
-    of the resultant, at the end) is 5-25 pN wide and need not hold it (it misses the coated
-    ones here), so only the resultant's is asserted. Not a guarantee of coverage: on seeds 2 and
-    3 the resultant's band holds the imposed force for bare 120 and coated 250 nm, but for the
-    shallow coated pit only on seed 2 (seed 3: F_res 2.83 pN, band [1.55, 3.95] against 4.23):
-    the draws keep the full set's smoothing weight, so its bias is not in the band."""
+    """12 contours, 0.5 nm noise at 1 nm spacing, 20 bootstrap draws over the 24 halves (5-95 %),
+    each draw with its own smoothing weight (docs/model.md §12.7 "Bands"). Seed 1 of
+    benchmarks/band_coverage.json (the same contours in memory, not through the CSV file;
+    imposed / F_axial_res and band / F_axial and band, pN):
+    bare 120 nm  -7.54 / -7.43 [-7.71, -7.24] / -7.80 [-10.46, -4.86];
+    coated 20 nm +4.23 / +4.66 [+4.06, +5.18] / -8.24 [-27.36, +2.58];
+    coated 250 nm (neck) -7.24 / -7.29 [-7.62, -7.05] / -11.39 [-14.16, -8.44].
+    The resultant's band holds the imposed force and is 0.5-1.1 pN wide; F_axial's (one point
+    of the resultant, at the end) is 6-30 pN wide and need not hold it, so only the
+    resultant's is asserted. One seed is not a coverage: how often the band holds the truth
+    over 20 noise seeds is docs/anydepth.md "How far the bands can be trusted"
+    (scripts/band_coverage.py). Before the draws chose their own weight (each at the full
+    fit's), the shallow coated pit's band held the imposed force on seed 2 but not seed 3."""
     sol = forward[shape, depth]
     run = _run(sol, shape, tmp_path / "noisy.csv", 12, 0.5, bands=20)
     F = sol.F_axial_pN
