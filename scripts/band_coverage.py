@@ -223,7 +223,10 @@ def render(results: dict[str, Any]) -> str:
     t = [r["elapsed_s"] for r in seeds]
     lines += ["", f"{len(ok)} of the {len(cov)} counted bands hold the truth in at least "
                   f"{100 * MIN_COVERAGE:.0f} % of the seeds ({N_CONTOURS} contours, "
-                  f"{NOISE_NM:g} nm noise, {N_DRAWS} draws, 5–95 %); failed draws "
+                  f"{NOISE_NM:g} nm noise, {N_DRAWS} draws, 5–95 %; a coverage of 90 % from "
+                  f"{len(seeds) // len(results['clean'])} seeds has a standard error of "
+                  f"{100 * np.sqrt(0.9 * 0.1 / (len(seeds) // len(results['clean']))):.0f} "
+                  f"points); failed draws "
                   f"{sum(r['n_failed'] for r in seeds)} of {N_DRAWS * len(seeds)}. One seed's "
                   f"forces with its bands took {np.median(t):.0f} s (median; "
                   f"{sum(t) / 60:.0f} min for all {len(seeds)}, benchmarks/RESULTS.md)."
