@@ -22,18 +22,23 @@ from endoforce.shapes.solution import with_flat_part
 PARAMS = Params()  # yeast: P0 = 0.5 MPa, sigma = 0.1 pN/nm, the coat
 
 
-@pytest.fixture(scope="module")
-def coated_pit():
-    """A coated pit 20 nm deep at yeast turgor on the wall beyond its contact radius, pulled
-    along n by a compact tanh profile over 300 nm^2 of the tip (0.3 s)."""
+def pit(depth_nm: float):
+    """A coated pit at yeast turgor on the wall beyond its contact radius, pulled along n by a
+    compact tanh profile over 300 nm^2 of the tip (0.3 s)."""
     pb = ForwardProblem(kappa_B=PARAMS.kappa_B, lambda_far=PARAMS.sigma, P0=PARAMS.P0,
                         coat=Coat.from_params(PARAMS, along="area"),
                         load=ActinLoad(area_nm2=300.0, profile="tanh", width_nm2=100.0,
                                        direction="normal"),
                         base="contact", R_far_nm=150.0)
-    sol = solve_depth(pb, 20.0)
+    sol = solve_depth(pb, depth_nm)
     assert str(sol.status) == "converged", sol.message
     return sol
+
+
+@pytest.fixture(scope="module")
+def coated_pit():
+    """The pit 20 nm deep."""
+    return pit(20.0)
 
 
 def test_on_the_exact_shape_the_rigid_wall_gives_back_the_applied_force(coated_pit):
@@ -111,13 +116,7 @@ def test_auto_takes_the_full_coat_where_the_flat_coats_pull_differs_from_it():
     wall, so the slope under the flat coat's force is small (measured 0.001 <= 0.05), yet the
     flat coat's pull is far from the full coat's (measured 1021 against 681 pN, the forward
     truth). "auto" takes the full coat on a traced meridian and says why (docs/model.md §4)."""
-    pb = ForwardProblem(kappa_B=PARAMS.kappa_B, lambda_far=PARAMS.sigma, P0=PARAMS.P0,
-                        coat=Coat.from_params(PARAMS, along="area"),
-                        load=ActinLoad(area_nm2=300.0, profile="tanh", width_nm2=100.0,
-                                       direction="normal"),
-                        base="contact", R_far_nm=150.0)
-    sol = solve_depth(pb, 10.0)
-    m = with_flat_part(sol)
+    m = with_flat_part(pit(10.0))
     auto = solve_balance(m, PARAMS, wall="rigid", coat="auto", coat_along="area")
     flat = solve_balance(m, PARAMS, wall="rigid", coat="flat", coat_along="area")
     full = solve_balance(m, PARAMS, wall="rigid", coat="full", coat_along="area")

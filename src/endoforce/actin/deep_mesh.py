@@ -14,9 +14,10 @@ import math
 
 import ngsolve as ngs
 import numpy as np
-from netgen.occ import OCCGeometry, WorkPlane, gp_Pnt2d, gp_Vec2d
+from netgen.occ import WorkPlane, gp_Pnt2d, gp_Vec2d
 
 from endoforce.actin.deep_face import DeepFace
+from endoforce.actin.mesh import region_mesh
 
 
 def deep_mesh(face: DeepFace, h_face_nm: float, h_far_nm: float, grading: float = 0.3,
@@ -41,14 +42,7 @@ def deep_mesh(face: DeepFace, h_face_nm: float, h_far_nm: float, grading: float 
     points = [gp_Pnt2d(float(a), float(b)) for a, b in zip(r[1:], z[1:], strict=True)]
     tangents = {0: gp_Vec2d(-end_tr, -end_tz), len(points): gp_Vec2d(-1.0, 0.0)}
     wp.Spline(points, tangents=tangents, name="membrane")
-    shape = wp.Face()
-    for edge in shape.edges:
-        if edge.name == "membrane":
-            edge.maxh = h_face_nm
-    mesh = ngs.Mesh(OCCGeometry(shape, dim=2).GenerateMesh(maxh=h_far_nm, grading=grading))
-    if curve_order > 1:
-        mesh.Curve(curve_order)
-    return mesh
+    return region_mesh(wp, h_face_nm, h_far_nm, grading, curve_order)
 
 
 def region_area_nm2(face: DeepFace) -> float:

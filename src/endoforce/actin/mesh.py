@@ -29,6 +29,13 @@ def hemisphere_mesh(R_A_nm: float, h_face_nm: float, h_far_nm: float, grading: f
     wp.MoveTo(0, 0).LineTo(R_A_nm, 0, name="membrane")
     # the quarter circle leaves (R_A, 0) heading up (+Z) and ends at (0, R_A)
     wp.ArcTo(0, R_A_nm, (0, 1), name="free").LineTo(0, 0, name="axis")
+    return region_mesh(wp, h_face_nm, h_far_nm, grading, curve_order)
+
+
+def region_mesh(wp: WorkPlane, h_face_nm: float, h_far_nm: float, grading: float,
+                curve_order: int) -> ngs.Mesh:
+    """The mesh of the closed region drawn by ``wp``: ``h_face_nm`` on its ``membrane`` edges,
+    graded to ``h_far_nm``, the boundary curved to ``curve_order``."""
     face = wp.Face()
     for edge in face.edges:
         if edge.name == "membrane":

@@ -22,7 +22,7 @@ from endoforce.actin.deep_face import DeepFace
 from endoforce.actin.deep_forward import DeepGrowthModel
 from endoforce.actin.options import Stop
 from endoforce.actin.result import GrowthConvergenceError, GrowthResult
-from endoforce.inverse.forward import ForwardFailure, GrowthBasis
+from endoforce.inverse.forward import ForwardFailure, GrowthBasis, as_function
 from endoforce.inverse.gauss_newton import GaussNewtonOptions
 from endoforce.inverse.inversion import InversionOptions, InversionResult, invert
 from endoforce.params import Params
@@ -53,13 +53,7 @@ class DeepForwardModel:
 
     def grow(self, g, stop: Stop) -> GrowthResult:
         """Grow q = t g (g on r_nm, or a function of rho) from t = 0 until ``stop``."""
-        if callable(g):
-            g_fn = g
-        else:
-            g_arr = np.asarray(g, dtype=float)
-
-            def g_fn(rho: np.ndarray) -> np.ndarray:
-                return np.interp(rho, self.r_nm, g_arr)
+        g_fn = as_function(g, self.r_nm)
         self.solves += 1
         try:
             return self.model.grow(g_fn, stop)

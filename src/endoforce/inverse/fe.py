@@ -10,7 +10,7 @@ import numpy as np
 from endoforce.actin.forward import GrowthModel
 from endoforce.actin.options import GrowthOptions, Stop
 from endoforce.actin.result import GrowthConvergenceError, GrowthResult
-from endoforce.inverse.forward import ForwardFailure, GrowthBasis
+from endoforce.inverse.forward import ForwardFailure, GrowthBasis, as_function
 from endoforce.params import Params
 
 
@@ -60,13 +60,7 @@ class FEForwardModel:
     def grow(self, g: np.ndarray | Callable[[np.ndarray], np.ndarray], stop: Stop
              ) -> GrowthResult:
         """Grow q = t g from t = 0 until ``stop`` (g on r_nm, or a function of R)."""
-        if callable(g):
-            g_fn = g
-        else:
-            g_arr = np.asarray(g, dtype=float)
-
-            def g_fn(R_nm: np.ndarray) -> np.ndarray:
-                return np.interp(R_nm, self.r_nm, g_arr)
+        g_fn = as_function(g, self.r_nm)
         self.solves += 1
         try:
             return self.model.solve(g_fn, stop, self.r_nm)

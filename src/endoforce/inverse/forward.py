@@ -46,6 +46,16 @@ class ForwardModel(Protocol):
         """
 
 
+def as_function(g: Callable[[np.ndarray], np.ndarray] | np.ndarray, r_nm: np.ndarray
+                ) -> Callable[[np.ndarray], np.ndarray]:
+    """A growth profile as a function of the radius: ``g`` itself when callable, else its
+    values on ``r_nm`` interpolated linearly."""
+    if callable(g):
+        return g
+    g_arr = np.asarray(g, dtype=float)
+    return lambda x: np.interp(x, r_nm, g_arr)
+
+
 class ForwardFailure(RuntimeError):
     """A forward solve did not converge (Newton failed or an element inverted).
 
