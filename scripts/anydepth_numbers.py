@@ -265,7 +265,7 @@ def render_loop(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def tomo14_numbers(n_bands: int = 50) -> dict[str, Any]:
+def tomo14_numbers(n_bands: int = 20) -> dict[str, Any]:
     """The shipped actincme tracing (SK-MEL-2 cells: no wall, no turgor) with the wall-free
     preset, the arc-length spline and bootstrap bands over its halves."""
     from endoforce.app.stages import forces
