@@ -25,6 +25,7 @@ from __future__ import annotations
 import csv
 import io
 import warnings
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -170,6 +171,14 @@ def _is_closed(pts: np.ndarray) -> bool:
     return extent > 0 and float(np.linalg.norm(pts[-1] - pts[0])) < CLOSED_GAP_FRACTION * extent
 
 
+def contour_groups(obj: np.ndarray, cont: np.ndarray, xyz: np.ndarray, stem: str
+                   ) -> Iterator[tuple[int, str, np.ndarray]]:
+    """Each (object, contour) of IMOD points, in order, as its object id, its name
+    ``stem:objO:cC`` and its points (rows of ``xyz``)."""
+    for o, c in sorted(set(zip(obj.tolist(), cont.tolist(), strict=True))):
+        yield int(o), f"{stem}:obj{int(o)}:c{int(c)}", xyz[(obj == o) & (cont == c)]
+
+
 def contours_to_tracing(stem: str, obj: np.ndarray, cont: np.ndarray,
                         xyz_nm: np.ndarray, source: str | None = None) -> Tracing:
     """2-D profiles from 3-D contours: one per open contour (projected on its principal plane),
@@ -186,9 +195,7 @@ def contours_to_tracing(stem: str, obj: np.ndarray, cont: np.ndarray,
     out = []
     skipped = []
     rings: dict[int, list[tuple[float, float]]] = {}
-    for o, c in sorted(set(zip(obj.tolist(), cont.tolist(), strict=True))):
-        pts = xyz_nm[(obj == o) & (cont == c)]
-        name = f"{stem}:obj{int(o)}:c{int(c)}"
+    for o, name, pts in contour_groups(obj, cont, xyz_nm, stem):
         if len(pts) < MIN_CONTOUR_POINTS:
             skipped.append(SkippedContour(name, f"only {len(pts)} points; a contour needs at "
                                                 f"least {MIN_CONTOUR_POINTS}"))

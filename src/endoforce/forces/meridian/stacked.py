@@ -53,6 +53,7 @@ from endoforce.forces.tracings import (
     ProfileError,
     SkippedContour,
     _is_closed,
+    contour_groups,
     read_contour_points,
 )
 from endoforce.results import Progress, quiet
@@ -115,9 +116,7 @@ def read_stacked(path: str | Path, voxel_nm: float | None = None,
         xyz = xyz * np.array([1.0, 1.0, slice_nm / (voxel_nm or 1.0)])
     stem = Path(path).stem
     names, contours, skipped = [], [], []
-    for o, c in sorted(set(zip(obj.tolist(), cont.tolist(), strict=True))):
-        pts = xyz[(obj == o) & (cont == c)]
-        name = f"{stem}:obj{int(o)}:c{int(c)}"
+    for _, name, pts in contour_groups(obj, cont, xyz, stem):
         if len(pts) < MIN_CONTOUR_POINTS:
             skipped.append(SkippedContour(name, f"only {len(pts)} points; a contour needs at "
                                                 f"least {MIN_CONTOUR_POINTS}"))
