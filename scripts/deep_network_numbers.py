@@ -89,6 +89,9 @@ def fit(site: dict[str, Any]) -> dict[str, Any]:
                       options=DeepOptions(face="bonded"))
     s_grid = face.arc_length_at_area_radius(res.r_nm)
     row = {"label": site["label"], "depth": site["depth"], "face": face.length_nm,
+           "neck": neck_radius_nm(np.asarray(site["r"]), np.asarray(site["s"]),
+                                  site["s_max"] or face.length_nm), "start": res.start,
+           "iterations": res.iterations,
            "compared": float(s_grid[-1]), "E_A": res.E_A, "status": str(res.status),
            "t": res.t, "subunits": res.budget.added_subunits,
            "volume": res.budget.added_volume_nm3, "strain": res.max_strain,
@@ -113,13 +116,47 @@ def fit(site: dict[str, Any]) -> dict[str, Any]:
     return row
 
 
+def neck_radius_nm(r_nm: np.ndarray, s_nm: np.ndarray, s_max_nm: float) -> float | None:
+    """The narrowest radius past the first bulge of r(s) up to ``s_max_nm``, None without one
+    (r growing all the way: a pit with no neck)."""
+    r = r_nm[s_nm <= s_max_nm]
+    peaks = np.nonzero((r[1:-1] > r[:-2]) & (r[1:-1] >= r[2:]))[0]
+    return None if peaks.size == 0 else float(r[peaks[0] + 1:].min())
+
+
+def starts(site: dict[str, Any]) -> str:
+    """The fit of one site from the linear start and from the tanh start alone (same
+    iterations): E_A, status, iterations, seconds."""
+    from endoforce.actin.deep_body import DeepOptions
+    from endoforce.actin.deep_face import DeepFace
+    from endoforce.inverse.deep import DEEP_MAX_ITERATIONS, invert_deep
+    from endoforce.inverse.gauss_newton import GaussNewtonOptions
+    from endoforce.inverse.inversion import InversionOptions
+
+    p = site["params"]
+    face = DeepFace.from_meridian(site["s"], site["r"], site["z"], site["psi"], p.R_A)
+    lines = [f"| start ({site['label']}) | E_A | status | iterations | seconds |",
+             "|---|---|---|---|---|"]
+    tanh = InversionOptions(start="tanh", n_basis=20, check_reachability=False,
+                            gauss_newton=GaussNewtonOptions(
+                                max_iterations=DEEP_MAX_ITERATIONS, irls_rounds=0))
+    for name, options in (("linear (the default)", None), ("tanh", tanh)):
+        res = invert_deep(face, site["s"], site["f"], p, s_max_nm=site["s_max"],
+                          options=DeepOptions(face="bonded"), inversion=options)
+        lines.append(f"| {name} | {res.E_A:.3f} | {res.status} | {res.iterations} | "
+                     f"{res.elapsed_s:.0f} |")
+    return "\n".join(lines)
+
+
 def render_profiles(rows: list[dict[str, Any]]) -> str:
-    lines = ["| site | depth nm | face / compared s nm | E_A | status | max q on it | added "
-             "subunits (volume nm³) | max strain | min J_e |",
-             "|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| site | depth nm | neck nm | face / compared s nm | start | iterations | E_A | "
+             "status | max q on it | added subunits (volume nm³) | max strain | min J_e |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r['label']} | {r['depth']:.1f} | {r['face']:.0f} / "
-                     f"{r['compared']:.0f} | {r['E_A']:.3f} | {r['status']} | {r['t']:.2f} | "
+        neck = "—" if r["neck"] is None else f"{r['neck']:.1f}"
+        lines.append(f"| {r['label']} | {r['depth']:.1f} | {neck} | {r['face']:.0f} / "
+                     f"{r['compared']:.0f} | {r['start']} | {r['iterations']} | "
+                     f"{r['E_A']:.3f} | {r['status']} | {r['t']:.2f} | "
                      f"{r['subunits']:.0f} ({r['volume']:.3g}) | {r['strain']:.2f} | "
                      f"{r['Je']:.2f} |")
     return "\n".join(lines)
@@ -165,10 +202,12 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true", help="exit 1 if the page is stale")
     args = ap.parse_args(argv)
-    rows = [fit(site) for site in [*forward_sites(), tomo14_site()]]
+    sites = forward_sites()
+    rows = [fit(site) for site in [*sites, tomo14_site()]]
     if not args.check:
         draw(rows, FIGURE)
-    return update_page(PAGE, {"profiles": render_profiles(rows), "slip": render_slip(rows)},
+    return update_page(PAGE, {"profiles": render_profiles(rows), "slip": render_slip(rows),
+                              "starts": starts(sites[0])},
                        check=args.check, label="docs/deepnetwork.md")
 
 

@@ -37,9 +37,9 @@ def test_jacobian_matches_finite_differences_of_the_solves():
 @pytest.mark.slow
 def test_fit_recovers_a_known_growth_profile_on_a_pit_within_a_minute():
     """The force of q(rho) = 3 / (1 + exp((rho - 35)/6)) on the 40 nm pit is the target:
-    the Gauss-Newton fit from the tanh start reaches E_A < 0.02 and q within 0.05 of the
-    known profile (measured E_A 0.0043, max |dq| 0.023), in under 60 s (measured 27 s on 2
-    shared cores)."""
+    the Gauss-Newton fit (from the linear start) reaches E_A < 0.02 and q within 0.05 of the
+    known profile (measured E_A 0.0004, max |dq| 0.003; from the tanh start it was 0.0043 and
+    0.023), in under 60 s (measured 9.5 s on 2 shared cores; 27 s from the tanh start)."""
     model = _model()
     face = model.model.face
 
@@ -73,3 +73,60 @@ def test_a_deep_fit_that_does_not_describe_the_force_is_stopped_not_converged():
     assert bad.status == Status.STOPPED and "does not describe the required force" in bad.message
     good = Fit(0.5 * DEEP_MAX_E_A, Status.CONVERGED, "ok")
     assert judged(good) is good
+
+
+def test_linear_start_is_the_small_growth_that_makes_a_small_force():
+    """In the linear range (q_true = 0.05 / (1 + exp((rho - 30)/6)): strains ~1e-2) the linear
+    start's profile, solved, makes the target force to E_A < 0.05 (measured 0.015) and lies
+    within 0.01 of q_true (measured 0.0013): the start is the linear response inverted, no
+    guess."""
+    from endoforce.inverse.deep import linear_start
+    from endoforce.inverse.metrics import fit_error
+
+    model = _model()
+
+    def q_true(rho):
+        return 0.05 / (1.0 + np.exp((rho - 30.0) / 6.0))
+    target = model.model.solve_fixed(q_true).f_sim_mpa
+    c = linear_start(model, target)
+    state = model.solve_coeffs(c)
+    assert fit_error(model.r_nm, state.f_sim_mpa, target, False) < 0.05
+    assert np.max(np.abs(model.basis.evaluate(c, model.r_nm) - q_true(model.r_nm))) < 0.01
+
+
+def test_deep_fit_falls_back_to_the_tanh_start_and_keeps_the_better(monkeypatch):
+    """invert_deep fits from the linear start and, only when that fit is not converged, again
+    from the tanh start, keeping the converged (or lower-E_A) fit and saying so."""
+    from dataclasses import dataclass, field
+
+    import endoforce.inverse.deep as deep
+    from endoforce.results import Status
+
+    @dataclass(frozen=True)
+    class Fit:
+        E_A: float
+        status: Status
+        message: str
+        elapsed_s: float = 1.0
+        start: str = field(default="")
+
+    starts = []
+
+    def fake(outcomes):
+        def invert(r, f, params, *, forward, options, progress):
+            starts.append(options.start)
+            return outcomes[options.start]
+        return invert
+    monkeypatch.setattr(deep, "linear_start", lambda model, f: np.ones(model.basis.n))
+    pit = _model().model.face
+    s = np.linspace(0.0, pit.length_nm, 50)
+    ok = Fit(0.03, Status.CONVERGED, "rtol")
+    monkeypatch.setattr(deep, "invert", fake({"linear": ok}))
+    assert deep.invert_deep(pit, s, -np.ones_like(s), P, n_grid=21) is ok and starts == ["linear"]
+    starts.clear()
+    monkeypatch.setattr(deep, "invert", fake({"linear": Fit(0.3, Status.STOPPED, "budget"),
+                                               "tanh": Fit(0.6, Status.CONVERGED, "rtol")}))
+    best = deep.invert_deep(pit, s, -np.ones_like(s), P, n_grid=21)
+    assert starts == ["linear", "tanh"]
+    # tanh's E_A 0.6 > DEEP_MAX_E_A: judged stopped, so the linear start's lower E_A is kept
+    assert best.E_A == 0.3 and "the better of the linear and the tanh start" in best.message

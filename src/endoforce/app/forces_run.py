@@ -71,11 +71,14 @@ class ForcesRun(ForcesResult):
                          self.poly_fit_max_nm, psi, path=out / "profile.png")]
         else:
             if self.meridian_fit is not None:
-                jobs.append(job(f"{deep}:meridian_fit_figure", self.meridian_fit,
+                fit = self.meridian_fit
+                jobs.append(job(f"{deep}:meridian_fit_figure", fit.meridian, fit.halves,
+                                str(fit.status), fit.rms_residual_nm,
                                 path=out / "meridian_profile.png"))
             jobs.append(job(f"{deep}:forces_along_s_figure", b,
                             path=out / "forces_along_s.png"))
-        jobs.append(job(f"{deep}:membrane_force_figure", b, path=out / "membrane_force.png"))
+        jobs.append(job(f"{deep}:membrane_force_figure", b, None, str(self.status),
+                        path=out / "membrane_force.png"))
         # the figures of a graph and membrane_force.png have fixed margins (one draw each,
         # endoforce.app.plots.fixed_margins); the other any-depth ones are saved to a tight box,
         # which takes in every label without a layout engine

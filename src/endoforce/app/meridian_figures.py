@@ -10,7 +10,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from matplotlib.collections import LineCollection
@@ -19,6 +19,9 @@ from matplotlib.figure import Figure
 
 from endoforce.app.plots import fixed_margins
 from endoforce.forces.balance import ForceBalance
+
+if TYPE_CHECKING:
+    from endoforce.forces.meridian.geometry import Meridian
 
 #: Arrows drawn along each half of the membrane picture.
 N_ARROWS = 24
@@ -32,11 +35,16 @@ def _force_vectors(b: ForceBalance) -> tuple[np.ndarray, np.ndarray]:
     return st.f_A_n_mpa * n_r + st.f_A_t_mpa * t_r, st.f_A_n_mpa * n_z + st.f_A_t_mpa * t_z
 
 
-def membrane_force_figure(b: ForceBalance, title: str | None = None) -> Figure:
+def membrane_force_figure(b: ForceBalance, title: str | None = None,
+                          status: str = "converged") -> Figure:
     """The membrane's meridian, mirrored about the axis, coloured by the actin force's axial
-    component f_A . e_z (blue: pulling into the cell), with arrows of the force vector."""
+    component f_A . e_z (blue: pulling into the cell), with arrows of the force vector; the
+    forces stage's ``status``, on a second title line, when it is not converged (a force
+    from a meridian that does not describe the site must not read as a trusted one)."""
     m = b.meridian
-    fig = fixed_margins((6.4, 4.2), left=0.8, bottom=0.55, right=0.2, top=0.35)
+    warn = status != "converged"
+    fig = fixed_margins((6.4, 4.4 if warn else 4.2), left=0.8, bottom=0.55, right=0.2,
+                        top=0.55 if warn else 0.35)
     ax = fig.subplots()
     fz = b.state.f_A_z_mpa
     lim = float(np.max(np.abs(fz))) or 1.0
@@ -59,28 +67,31 @@ def membrane_force_figure(b: ForceBalance, title: str | None = None) -> Figure:
     fig.colorbar(lc, ax=ax, label=r"$f_A\cdot e_z$ (MPa)")
     neck = "" if b.neck_radius_nm is None else f", neck {b.neck_radius_nm:.1f} nm"
     ax.set(xlabel="r (nm)", ylabel="z (nm)",
-           title=title or (f"Required actin force: depth {b.depth_nm:.1f} nm{neck}, "
-                           f"F_axial {b.F_axial_pN:.0f} pN"))
+           title=(title or (f"Required actin force: depth {b.depth_nm:.1f} nm{neck}, "
+                            f"F_axial {b.F_axial_pN:.0f} pN"))
+           + (f"\nforces {status}: see summary.json" if warn else ""))
     return fig
 
 
-def meridian_fit_figure(mean: Any) -> Figure:
+def meridian_fit_figure(m: Meridian, halves: Sequence[Any], status: str,
+                        rms_nm: float) -> Figure:
     """The traced halves (grey points, mirrored to one side) and the fitted mean meridian
-    (docs/model.md §12.1), with its depth and neck, and its status when it is not converged."""
-    m = mean.meridian
+    ``m`` (docs/model.md §12.1), with its depth and neck, the fit's rms and its ``status``
+    when it is not converged. Plain data, so that the drawing process needs no scipy (the fit
+    object holds scipy's splines)."""
     fig = Figure(figsize=(5.8, 4.2), layout="constrained")
     ax = fig.subplots()
-    for h in mean.halves:
+    for h in halves:
         ax.plot(np.abs(h.r_nm), h.z_nm, ".", color="0.7", ms=2)
     ax.plot(m.r_nm, m.z_nm, "k", lw=2, label="mean meridian")
     ax.plot(-m.r_nm, m.z_nm, "k", lw=2)
     ax.set_aspect("equal", adjustable="datalim")
     neck = "" if m.neck_radius_nm is None else f", neck radius {m.neck_radius_nm:.1f} nm"
     # a fit one meridian does not describe says so where the reader looks (docs/model.md §12.1)
-    stopped = "" if str(mean.status) == "converged" else f"\nfit {mean.status}: see summary.json"
+    stopped = "" if status == "converged" else f"\nfit {status}: see summary.json"
     ax.set(xlabel="r (nm)", ylabel="z (nm)",
-           title=f"{len(mean.halves)} halves, depth {m.depth_nm:.1f} nm{neck}, "
-                 f"rms {mean.rms_residual_nm:.2f} nm{stopped}")
+           title=f"{len(halves)} halves, depth {m.depth_nm:.1f} nm{neck}, "
+                 f"rms {rms_nm:.2f} nm{stopped}")
     ax.legend(fontsize=8)
     return fig
 

@@ -12,10 +12,12 @@ grid); :func:`invert_deep` resamples it onto rho.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import replace
 
 import numpy as np
+from scipy.optimize import lsq_linear
 
 from endoforce.actin.deep_body import DeepOptions
 from endoforce.actin.deep_face import DeepFace
@@ -34,6 +36,8 @@ DEEP_MAX_E_A = 0.5
 #: B-splines of q(rho) in a deep fit: fewer than the flat fit's 40 (a Jacobian costs one
 #: tangent solve and two face evaluations per function).
 DEEP_N_BASIS = 20
+#: Gauss-Newton iterations of a deep fit (each ~0.5-2 s: one tangent solve per function).
+DEEP_MAX_ITERATIONS = 40
 
 
 class DeepForwardModel:
@@ -75,6 +79,27 @@ class DeepForwardModel:
         return self.model.sensitivity(state, self._phis)
 
 
+def linear_start(model: DeepForwardModel, f_target_mpa: np.ndarray,
+                 smoothness: float = GaussNewtonOptions().smoothness) -> np.ndarray:
+    """The start of a deep fit: the non-negative coefficients c whose force in the linear
+    response about the ungrown network, f(0) + J(0) c, best matches f_target on the area
+    weights of docs/model.md §8, with the Gauss-Newton fit's curvature penalty on c
+    (docs/model.md §12.9, "The fit"). On a short face the paper's tanh start is nearly zero
+    where the force is compared, and the fit's trust region, relative to the growth it has,
+    needs dozens of steps to leave it; the linear response starts at the right size and
+    shape."""
+    zero = model.solve_coeffs(np.zeros(model.basis.n))
+    J = model.jacobian(zero)
+    r = model.r_nm
+    sw = np.sqrt(2.0 * np.pi * r * np.gradient(r))
+    A = sw[:, None] * J
+    b = sw * (np.asarray(f_target_mpa, dtype=float) - zero.f_sim_mpa)
+    # the penalty scaled to the system (the fit's own is relative to its coefficients' size)
+    D2 = np.diff(np.eye(model.basis.n), 2, axis=0) * np.sqrt(smoothness) * np.linalg.norm(A, 2)
+    return lsq_linear(np.vstack([A, D2]), np.r_[b, np.zeros(D2.shape[0])],
+                      bounds=(0.0, np.inf), method="bvls").x
+
+
 def required_on_area_radius(face: DeepFace, s_nm: np.ndarray, f_nm: np.ndarray,
                             rho_nm: np.ndarray) -> np.ndarray:
     """The required force f(s) of a meridian resampled at the face's area radii rho (the
@@ -102,12 +127,33 @@ def invert_deep(face: DeepFace, s_nm: np.ndarray, f_target_mpa: np.ndarray, para
     rho = np.linspace(0.0, float(face.area_radius_nm(s_end)), n_grid)
     f_rho = required_on_area_radius(face, s_nm, f_target_mpa, rho)
     model = DeepForwardModel(face, params, rho, n_basis, options)
-    # the paper's tanh start on rho: nearly zero on a short face (its hole is at ~50 nm),
-    # where the fit's trust region (relative to max q) then cannot move (docs/deepnetwork.md)
-    opts = inversion or InversionOptions(
-        start="tanh", n_basis=n_basis, check_reachability=False,
-        gauss_newton=GaussNewtonOptions(max_iterations=15, irls_rounds=0))
-    return judged(invert(rho, f_rho, params, forward=model, options=opts, progress=progress))
+    if inversion is not None:
+        return judged(invert(rho, f_rho, params, forward=model, options=inversion,
+                             progress=progress))
+    # the linear start first; the paper's tanh start where that fit does not converge
+    # (docs/model.md §12.9, "The fit"), the better of the two kept
+    started = time.perf_counter()
+    gn = GaussNewtonOptions(max_iterations=DEEP_MAX_ITERATIONS, irls_rounds=0)
+    base = InversionOptions(start="tanh", n_basis=n_basis, check_reachability=False,
+                            gauss_newton=gn)
+    try:
+        first = judged(invert(rho, f_rho, params, forward=model, progress=progress,
+                              options=replace(base, start="linear", start_coeffs=tuple(
+                                  linear_start(model, f_rho)))))
+    except ForwardFailure as exc:
+        first, why = None, f"the linear start failed ({exc})"
+    else:
+        if str(first.status) == "converged":
+            return first
+        why = f"from the linear start: {first.status}, E_A = {first.E_A:.3g}"
+    if progress is not None:
+        progress(f"deep growth fit: {why}; fitting again from the tanh start")
+    second = judged(invert(rho, f_rho, params, forward=model, options=base, progress=progress))
+    best = second if first is None or str(second.status) == "converged" or (
+        second.E_A < first.E_A) else first
+    return replace(best, elapsed_s=time.perf_counter() - started,
+                   message=f"{best.message} (the better of the linear and the tanh start; "
+                           f"{why})")
 
 
 def judged(fit: InversionResult) -> InversionResult:
@@ -120,5 +166,5 @@ def judged(fit: InversionResult) -> InversionResult:
     return fit
 
 
-__all__ = ["DEEP_MAX_E_A", "DEEP_N_BASIS", "DeepForwardModel", "invert_deep", "judged",
-           "required_on_area_radius"]
+__all__ = ["DEEP_MAX_E_A", "DEEP_MAX_ITERATIONS", "DEEP_N_BASIS", "DeepForwardModel",
+           "invert_deep", "judged", "linear_start", "required_on_area_radius"]

@@ -151,6 +151,11 @@ def _lm(model: ForwardModel, f_target_mpa: np.ndarray, c0: np.ndarray, *, linear
     c_s = max(float(c.max()), 1e-12)
     D2 = np.diff(np.eye(n), 2, axis=0) * np.sqrt(options.smoothness) / c_s
     Phi = model.basis.matrix(r)
+    # the trust region measures q where it grows: past the compared grid too when the basis
+    # runs beyond it (the deep fit's face beyond a contact line, docs/model.md §12.9)
+    knots = model.basis.knots_nm
+    Phi_q = (Phi if knots[-1] <= r[-1] * (1 + 1e-12)
+             else model.basis.matrix(np.linspace(knots[0], knots[-1], 4 * len(r))))
     start = time.perf_counter()
     solves = jacobians = 0
 
@@ -227,9 +232,9 @@ def _lm(model: ForwardModel, f_target_mpa: np.ndarray, c0: np.ndarray, *, linear
         A = np.vstack([jac, D2, np.sqrt(mu) * np.diag(scale)])
         b = -np.concatenate([residual(ev), D2 @ c, np.zeros(n)])
         step = _bounded_lsq(A, b, -c)
-        dq = float(np.max(np.abs(Phi @ step)))
+        dq = float(np.max(np.abs(Phi_q @ step)))
         if radius is None:
-            radius = options.max_step * max(float(np.max(Phi @ c)), 1e-12)
+            radius = options.max_step * max(float(np.max(Phi_q @ c)), 1e-12)
         if dq > radius:  # trust region on max |dq|; scaling keeps c + step >= 0
             step *= radius / dq
             dq = radius
@@ -264,7 +269,7 @@ def _lm(model: ForwardModel, f_target_mpa: np.ndarray, c0: np.ndarray, *, linear
             history.append(fit_error(r, ev.f_sim_mpa, f_t, linear))
             mu *= max(1.0 / 3.0, 1.0 - (2.0 * gain - 1.0) ** 3) if gain > 0 else 2.0
             if gain > 0.75:
-                q_max = max(float(np.max(Phi @ c)), 1e-12)
+                q_max = max(float(np.max(Phi_q @ c)), 1e-12)
                 radius = min(max(radius, 2.0 * dq), options.max_step * q_max)
             say(f"gauss-newton: iteration {iterations} E_A = {history[-1]:.4f} "
                 f"(cost {J_now:.3e}, damping {mu:.1e}, min J_e {ev.min_Je:.3f})")

@@ -52,6 +52,9 @@ class InversionOptions:
     growth : the FE options of the default forward model (mesh, order, solver); its ``linear``
         flag is set by invert's ``linear``.
     start_t_max, start_scale : the gauss-newton start (see their comments below).
+    start_coeffs : the gauss-newton start profile as basis coefficients of q (only its shape
+        counts: it is grown as a start profile is), instead of the profile ``start`` names
+        (e.g. the deep fit's linear start, docs/model.md §12.9); ``start`` then only names it.
     """
 
     start: str | None = None
@@ -70,6 +73,7 @@ class InversionOptions:
     #: pull can sit next to a limit point of the growth path (seen at mu_A = 60 kPa), from which
     #: every step fails.
     start_scale: float = 0.8
+    start_coeffs: tuple[float, ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -191,19 +195,10 @@ def _fit_gauss_newton(p: _Problem) -> InversionResult:
     """Levenberg-Marquardt on the B-spline coefficients of q (``endoforce.inverse.gauss_newton``),
     from the start profile grown towards the required peak pull."""
     o, model = p.options, p.model
-    start_stop = p.stop if p.linear else Stop(t=o.start_t_max,
-                                              peak_pull_mpa=p.stop.peak_pull_mpa)
-    start_failure = None
-    try:
-        ev0 = model.grow(p.g0, start_stop)
-    except ForwardFailure as exc:
-        if exc.last is None:
-            raise
-        ev0 = exc.last
-        p.say(f"gauss-newton: the start profile cannot reach the stop target ({exc}); "
-              f"starting from its last converged state, t = {ev0.t:.3g}")
-        start_failure = str(exc)
-    c0 = o.start_scale * model.basis.project_nonnegative(p.r_nm, ev0.q_on_r)
+    if o.start_coeffs is not None:
+        c0, ev0, start_failure = _given_start(p)
+    else:
+        c0, ev0, start_failure = _grown_start(p)
     run = gauss_newton_fit(model, p.f_target, c0, linear=p.linear, initial=ev0,
                            options=o.gauss_newton, progress=p.say)
     return _conclude(p, "gauss-newton", run.state, history=run.history,
@@ -212,6 +207,46 @@ def _fit_gauss_newton(p: _Problem) -> InversionResult:
                      status=Status.CONVERGED if run.converged else Status.STOPPED,
                      message=run.message, coeffs=run.coeffs, start_failure=start_failure,
                      unreachable=run.unreachable)
+
+
+def _grown_start(p: _Problem) -> tuple[np.ndarray, GrowthResult, str | None]:
+    """The start profile grown towards the required peak pull: (coefficients, state, why the
+    growth stopped short or None)."""
+    o, model = p.options, p.model
+    start_stop = p.stop if p.linear else Stop(t=o.start_t_max,
+                                              peak_pull_mpa=p.stop.peak_pull_mpa)
+    try:
+        ev0 = model.grow(p.g0, start_stop)
+    except ForwardFailure as exc:
+        if exc.last is None:
+            raise
+        p.say(f"gauss-newton: the start profile cannot reach the stop target ({exc}); "
+              f"starting from its last converged state, t = {exc.last.t:.3g}")
+        return (o.start_scale * model.basis.project_nonnegative(p.r_nm, exc.last.q_on_r),
+                exc.last, str(exc))
+    return o.start_scale * model.basis.project_nonnegative(p.r_nm, ev0.q_on_r), ev0, None
+
+
+def _given_start(p: _Problem) -> tuple[np.ndarray, GrowthResult, str | None]:
+    """The profile of ``options.start_coeffs`` grown as a start profile is (towards the
+    required peak pull, ``start_scale`` of it kept), its coefficients scaled exactly:
+    (coefficients, state, why the growth stopped short or None)."""
+    o, model = p.options, p.model
+    c_dir = np.maximum(np.asarray(o.start_coeffs, dtype=float), 0.0)
+    c_dir = c_dir / max(float(np.max(c_dir)), 1e-300)
+    start_stop = p.stop if p.linear else Stop(t=o.start_t_max,
+                                              peak_pull_mpa=p.stop.peak_pull_mpa)
+    failure = None
+    try:
+        ev = model.grow(lambda x: model.basis.evaluate(c_dir, x), start_stop)
+    except ForwardFailure as exc:
+        if exc.last is None:
+            raise
+        p.say(f"gauss-newton: the {p.start} start cannot reach the stop target ({exc}); "
+              f"starting from its last converged state, t = {exc.last.t:.3g}")
+        ev, failure = exc.last, str(exc)
+    c0 = o.start_scale * ev.t * c_dir
+    return c0, model.solve_coeffs(c0, ev), failure
 
 
 #: The inversion methods, name -> function (``invert(method=...)``; docs/inversion.md).
@@ -393,10 +428,14 @@ def invert(r_nm: np.ndarray, f_target_mpa: np.ndarray, params: Params,
         raise ValueError(f"growth_frame={options.growth.growth_frame!r} is fitted by "
                          f"method='gauss-newton' only (the paper's corrections map g to the "
                          f"material point, docs/model.md §8), not method={method!r}")
-    start = options.start or ("lgt" if linear else "tanh")
+    if options.start_coeffs is not None and method != "gauss-newton":
+        raise ValueError(f"start_coeffs start the gauss-newton fit only, not method={method!r}")
+    start = options.start or ("given" if options.start_coeffs is not None
+                              else "lgt" if linear else "tanh")
+    g0 = (np.zeros_like(r_nm) if options.start_coeffs is not None
+          else _start_profile(start, r_nm, f_target, params))
     problem = _Problem(model=model, r_nm=r_nm, f_target=f_target, params=params, linear=linear,
-                       options=options, start=start,
-                       g0=_start_profile(start, r_nm, f_target, params),
+                       options=options, start=start, g0=g0,
                        stop=default_stop(params, f_target, linear), say=progress or _quiet,
                        started=t0, on_fit=on_fit)
     return METHODS[method](problem)
