@@ -110,7 +110,9 @@ def valid_mod(tmp_path_factory) -> bytes:
     return path.read_bytes()
 
 
-@settings(FUZZ, max_examples=max(FUZZ.max_examples * 3 // 5, 1))  # each parses a whole model
+# each parses a whole model and, where its slices stay parallel, fits the site's axis in space
+# (~3-5 s, forces.meridian.slice_axis): a fifth of the examples keeps the suite's time
+@settings(FUZZ, max_examples=max(FUZZ.max_examples // 5, 1))
 @given(data=st.data())
 def test_truncated_and_corrupted_imod_models(tmp_path, stub_physics, valid_mod, data):
     raw = bytearray(valid_mod)
