@@ -109,15 +109,15 @@ def test_a_bootstrap_over_tomo14_resamples_the_meridian_halves(tmp_path):
     assert any(p.name == "f_A_z_mpa_band.png" for p in plot_study(out))
 
 
-def test_growth_invert_regrow_need_a_graph(tmp_path):
-    with pytest.raises(StudyError, match=r"invert need the radial required force f_A\(r\) of "
+def test_growth_and_regrow_need_a_graph(tmp_path):
+    with pytest.raises(StudyError, match=r"regrow need the radial required force f_A\(r\) of "
                                          r"a graph profile .* wall='none'"):
-        load_study(tomo14_study(run=["forces", "invert"]))
+        load_study(tomo14_study(run=["forces", "regrow"]))
     with pytest.raises(StudyError, match=r"growth need .* coat='full'"):
         load_study({"study": {"name": "x", "run": ["forces", "growth"]},
                     "forces": {"coat": "full"}, "vary": {"P0": [0.5]}})
     # a traced membrane that folds back is found when its point runs: that point fails
-    spec = tomo14_study(run=["forces", "invert"], wall="spring")
+    spec = tomo14_study(run=["forces", "growth"], wall="spring")
     spec["base"], spec["vary"] = {}, {"P0": [0.5]}
     res = run_study(spec, tmp_path / "out", scheduler="synchronous", progress=False)
     assert res.n_ok == 0 and len(res.failures) == 1
@@ -290,3 +290,34 @@ def test_band_draws_choose_their_own_smoothing():
         assert draw.meridian_fit.smoothing_criterion == "cv"
         assert draw.meridian_fit.smoothing != pytest.approx(full.smoothing, rel=1e-3)
         assert run.bands.samples["F_axial_pN"][i] == draw.balance.F_axial_pN
+
+
+@pytest.mark.slow
+def test_invert_on_a_membrane_that_is_not_a_graph_is_the_deep_fit(tmp_path):
+    """[study] run = forces, invert on Tomo14 (wall-free preset): the point runs the deep fit
+    along s (docs/model.md §12.9), the one ``endoforce invert`` runs there, and tabulates its
+    E_A, mass, strain and ``invert_converged``, without the flat fit's hole radius."""
+    from endoforce.app.deep_run import deep_inversion
+
+    outputs = ["F_A_pN", "E_A", "max_strain", "growth_added_subunits", "invert_converged",
+               "hole_radius_nm"]
+    spec = dict(tomo14_study(run=["forces", "invert"], outputs=outputs),
+                forces={"profile_fit": "spline"})
+    res = run_study(spec, tmp_path / "out", scheduler="synchronous", progress=False)
+    assert res.n_ok == 1, res.failures
+    got = json.loads(next((tmp_path / "out" / "points").glob("*.json")).read_text())["outputs"]
+    p = Params(**MAMMALIAN, P0=0.0)
+    run = stages.forces(p, profiles=[TOMO14], voxel_nm=1.0, wall="none",
+                        profile_fit="spline", figures=False)
+    fit, _ = deep_inversion(run, p)
+    assert got["E_A"] == pytest.approx(fit.E_A, rel=1e-9)
+    assert got["invert_converged"] == float(str(fit.status) == "converged")
+    assert got["growth_added_subunits"] == pytest.approx(fit.budget.added_subunits, rel=1e-9)
+    assert "hole_radius_nm" not in got  # the flat fit's descriptor means nothing along a pit
+
+
+def test_the_deep_fit_of_a_study_point_takes_no_flat_fit_options():
+    from endoforce.study.evaluate import run_deep_inversion
+
+    with pytest.raises(ValueError, match=r"\[invert\] method: options of the flat growth fit"):
+        run_deep_inversion(None, {"method": "paper"})

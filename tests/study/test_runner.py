@@ -128,14 +128,15 @@ def test_invert_stage_calls_the_inversion_with_the_required_force(tmp_path, monk
         budget = MassBudget(added_volume_nm3=params.Z_p / 10 * 2e6, body_volume_nm3=2e6,
                             hemisphere_volume_nm3=2e6)
         return types.SimpleNamespace(E_A=0.1 + params.Z_p / 1000, hole_radius_nm=47.5,
-                                     r_nm=r_nm, g=(r_nm > 47.5).astype(float), budget=budget)
+                                     r_nm=r_nm, g=(r_nm > 47.5).astype(float), budget=budget,
+                                     status="converged" if params.Z_p < 20 else "stopped")
 
     import endoforce.inverse
 
     monkeypatch.setattr(endoforce.inverse, "invert", fake_invert)
     spec = {"study": {"name": "zp", "wall": "spring", "run": ["forces", "invert"],
                       "outputs": ["F_A_pN", "E_A", "hole_radius_nm", "growth_added_volume_ratio",
-                                  "growth_added_subunits"]},
+                                  "growth_added_subunits", "invert_converged"]},
             "invert": {"method": "paper"}, "vary": {"Z_p": [15.0, 40.0]}}
     res = run_study(spec, tmp_path / "out", scheduler="synchronous", progress=False)
     assert res.n_ok == 2, res.failures
@@ -144,6 +145,7 @@ def test_invert_stage_calls_the_inversion_with_the_required_force(tmp_path, monk
     rows = list(csv.DictReader(open(res.results_csv)))
     assert [float(r["E_A"]) for r in rows] == pytest.approx([0.115, 0.14])
     assert [float(r["hole_radius_nm"]) for r in rows] == [47.5, 47.5]
+    assert [float(r["invert_converged"]) for r in rows] == [1.0, 0.0]
     # the fit's mass budget under its summary.json names, subunits at 6000 in the body
     assert [float(r["growth_added_volume_ratio"]) for r in rows] == pytest.approx([1.5, 4.0])
     assert [float(r["growth_added_subunits"]) for r in rows] == pytest.approx([9000, 24000])
@@ -218,7 +220,7 @@ def test_invert_options_go_to_invert_and_inversion_options(tmp_path, monkeypatch
                     options=inverse.InversionOptions()):
         seen.update(method=method, linear=linear, options=options)
         return types.SimpleNamespace(E_A=0.2, hole_radius_nm=46.0, reachable=True,
-                                     r_nm=r_nm, g=np.ones_like(r_nm), budget=None)
+                                     r_nm=r_nm, g=np.ones_like(r_nm), budget=None, status="converged")
 
     monkeypatch.setattr(inverse, "invert", fake_invert)
     spec = {"study": {"name": "a", "wall": "spring", "run": ["forces", "invert"],

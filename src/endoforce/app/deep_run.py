@@ -3,12 +3,8 @@
 a meridian of any depth (the arc-length spline of a deep pit), and the paper's flat-face fit
 (docs/model.md §8) otherwise.
 
-The inputs are those of ``scripts/deep_network_numbers.py`` on a traced site: the forces
-stage's meridian (s, r, z, psi) as the network's face (:class:`DeepFace`, cut at the sphere
-R_A), the required normal force f_A . n along s as the target, compared along the whole face
-(a traced site's wall model gives f_A everywhere, so no contact-line cut), with the bonded face
-(the network glued to the membrane: the slipping face's linearised condition lets it leave the
-membrane by more than its thickness, docs/deepnetwork.md).
+The fit itself is :func:`endoforce.inverse.deep.invert_meridian` (the inputs of
+``scripts/deep_network_numbers.py`` on a traced site), which studies run too.
 """
 
 from __future__ import annotations
@@ -25,10 +21,6 @@ if TYPE_CHECKING:
     from endoforce.app.forces_run import ForcesRun
     from endoforce.inverse.inversion import InversionResult
     from endoforce.params import Params
-
-#: The face condition of the deep fit (docs/model.md §12.9; why: the module docstring).
-DEEP_FACE = "bonded"
-
 
 def check_flat_wall(wall: str) -> None:
     """The paper's flat fit (docs/model.md §8) of a graph takes the graph path's walls only;
@@ -48,25 +40,22 @@ def deep_inversion(forces_run: ForcesRun, params: Params, progress: Progress = q
     membrane is not a graph; returns the fit (on the grid of the area radius rho) and the
     face's arc length s of each grid point, nm. ValueError when the meridian does not reach
     the network's sphere R_A (docs/model.md §12.9)."""
-    from endoforce.actin.deep_body import DeepOptions
-    from endoforce.actin.deep_face import DeepFace
-    from endoforce.inverse.deep import invert_deep
+    from endoforce.inverse.deep import invert_meridian
 
-    b = forces_run.balance
-    m = b.meridian
-    face = DeepFace.from_meridian(m.s_nm, m.r_nm, m.z_nm, m.psi, params.R_A)
-    progress(f"deep growth fit: the membrane is not a graph (depth {m.depth_nm:.1f} nm); face "
-             f"{face.length_nm:.0f} nm along s, {DEEP_FACE} (docs/model.md §12.9)")
-    fit = invert_deep(face, m.s_nm, b.state.f_A_n_mpa, params,
-                      options=DeepOptions(face=DEEP_FACE), progress=progress)
+    m = forces_run.balance.meridian
+    progress(f"deep growth fit: the membrane is not a graph (depth {m.depth_nm:.1f} nm)")
+    fit, s_nm = invert_meridian(m.s_nm, m.r_nm, m.z_nm, m.psi,
+                                forces_run.balance.state.f_A_n_mpa, params, progress=progress)
     progress(f"deep growth fit: {fit.status}, E_A = {fit.E_A:.4f} ({fit.message})")
-    return fit, np.asarray(face.arc_length_at_area_radius(fit.r_nm), dtype=float)
+    return fit, s_nm
 
 
 def deep_summary(s_nm: np.ndarray) -> dict[str, object]:
     """The deep fit's keys beside the fit's own (``inversion_summary``): the model, its face
     and how far along s the force was compared (``s_nm``: the fit's grid along s)."""
-    return {"growth_model": "deep", "growth_face": DEEP_FACE,
+    from endoforce.inverse.deep import DEEP_FIT_FACE
+
+    return {"growth_model": "deep", "growth_face": DEEP_FIT_FACE,
             "growth_compared_s_nm": float(s_nm[-1])}
 
 

@@ -36,6 +36,10 @@ DEEP_MAX_E_A = 0.5
 #: B-splines of q(rho) in a deep fit: fewer than the flat fit's 40 (a Jacobian costs one
 #: tangent solve and two face evaluations per function).
 DEEP_N_BASIS = 20
+#: The face condition of the deep fit of a traced site: bonded (the network glued to the
+#: membrane; the slipping face's linearised condition lets it leave the membrane by more than
+#: its thickness, docs/deepnetwork.md).
+DEEP_FIT_FACE = "bonded"
 #: Gauss-Newton iterations of a deep fit (each ~0.5-2 s: one tangent solve per function).
 DEEP_MAX_ITERATIONS = 40
 
@@ -156,6 +160,24 @@ def invert_deep(face: DeepFace, s_nm: np.ndarray, f_target_mpa: np.ndarray, para
                            f"{why})")
 
 
+def invert_meridian(s_nm: np.ndarray, r_nm: np.ndarray, z_nm: np.ndarray, psi: np.ndarray,
+                    f_n_mpa: np.ndarray, params: Params, *, face: str = DEEP_FIT_FACE,
+                    progress: Callable[[str], None] | None = None
+                    ) -> tuple[InversionResult, np.ndarray]:
+    """The deep fit of a traced site (docs/model.md §12.9, "Commands"): its meridian (s, r, z,
+    psi on one grid, from the pole) cut at the R_A sphere as the face, its required normal
+    force f_A . n along s as the target over the whole face, the ``face`` condition
+    (:data:`DEEP_FIT_FACE`). Returns the fit and the face's arc length of each grid point,
+    nm. ValueError when the meridian does not reach the sphere."""
+    deep_face = DeepFace.from_meridian(s_nm, r_nm, z_nm, psi, params.R_A)
+    if progress is not None:
+        progress(f"deep growth fit: face {deep_face.length_nm:.0f} nm along s, {face} "
+                 "(docs/model.md §12.9)")
+    fit = invert_deep(deep_face, s_nm, f_n_mpa, params, options=DeepOptions(face=face),
+                      progress=progress)
+    return fit, np.asarray(deep_face.arc_length_at_area_radius(fit.r_nm), dtype=float)
+
+
 def judged(fit: InversionResult) -> InversionResult:
     """``fit``, stopped with the reason when its E_A exceeds :data:`DEEP_MAX_E_A`: a fit that
     did not move, or moved nowhere useful, is no fit, whatever its steps converged to."""
@@ -166,5 +188,6 @@ def judged(fit: InversionResult) -> InversionResult:
     return fit
 
 
-__all__ = ["DEEP_MAX_E_A", "DEEP_MAX_ITERATIONS", "DEEP_N_BASIS", "DeepForwardModel",
-           "invert_deep", "judged", "linear_start", "required_on_area_radius"]
+__all__ = ["DEEP_FIT_FACE", "DEEP_MAX_E_A", "DEEP_MAX_ITERATIONS", "DEEP_N_BASIS",
+           "DeepForwardModel", "invert_deep", "invert_meridian", "judged", "linear_start",
+           "required_on_area_radius"]

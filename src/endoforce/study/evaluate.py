@@ -46,6 +46,9 @@ def evaluate_point(point: StudyPoint) -> dict[str, Any]:
                              "radial required force f_A(r) of a graph profile (docs/model.md "
                              "§6); this membrane took the any-depth balance (§12: it folds back "
                              "or is too steep for a graph), which has none")
+        if "invert" in point.run:
+            outputs.update(invert_outputs(run_deep_inversion(run, dict(point.invert_options)),
+                                          flat=False))
         return {"outputs": outputs, "curves": arc_curves(run)}
     forces = run.balance
     r = curve_grid(point.params.R_A)
@@ -65,15 +68,7 @@ def evaluate_point(point: StudyPoint) -> dict[str, Any]:
         outputs.update(run_regrow(forces, dict(point.regrow_options)))
     if "invert" in point.run:
         inv = run_inversion(forces, dict(point.invert_options))
-        # the fit's mass budget and admissibility under their summary.json names
-        # (docs/model.md §10)
-        budget = inv.budget.summary() if inv.budget is not None else {}
-        verdict = getattr(inv, "admissibility", None)
-        budget.update(verdict.summary() if verdict is not None else {})
-        for name, _ in INVERT.outputs:
-            value = budget.get(name, getattr(inv, name, None))
-            if value is not None and _is_number(float(value)):
-                outputs[name] = float(value)
+        outputs.update(invert_outputs(inv, flat=True))
         curves["g"] = np.interp(r, np.asarray(inv.r_nm, dtype=float),
                                 np.asarray(inv.g, dtype=float))
     return {"outputs": outputs, "curves": curves}
@@ -168,6 +163,43 @@ def run_inversion(forces: Any, options: dict[str, Any]) -> Any:
     if options:
         kwargs["options"] = inverse.InversionOptions(**options)
     return inverse.invert(forces.r_nm, forces.f_A_mpa, forces.params, **kwargs)
+
+
+#: The flat fit's descriptors of g(R), which mean nothing along a pit (docs/model.md §12.9).
+FLAT_ONLY_OUTPUTS = ("hole_radius_nm", "hole_radius_spatial_nm", "width_20_80_nm",
+                     "width_20_80_relative")
+
+
+def invert_outputs(inv: Any, *, flat: bool) -> dict[str, float]:
+    """The [invert] stage's numbers of a fit (:data:`INVERT`'s outputs): its attributes, its
+    status as ``invert_converged``, its mass budget and admissibility under their summary.json
+    names (docs/model.md §10); without the flat fit's descriptors unless ``flat``."""
+    values = inv.budget.summary() if inv.budget is not None else {}
+    verdict = getattr(inv, "admissibility", None)
+    values.update(verdict.summary() if verdict is not None else {})
+    values["invert_converged"] = float(str(inv.status) == "converged")
+    out = {}
+    for name, _ in INVERT.outputs:
+        value = values.get(name, getattr(inv, name, None))
+        if (flat or name not in FLAT_ONLY_OUTPUTS) and value is not None and _is_number(
+                float(value)):
+            out[name] = float(value)
+    return out
+
+
+def run_deep_inversion(run: ForcesResult, options: dict[str, Any]) -> Any:
+    """The deep fit along s of a membrane that is not a graph (docs/model.md §12.9,
+    ``inverse.deep.invert_meridian``, as ``endoforce invert`` runs it there); the flat fit's
+    [invert] options do not apply to it, and a point that sets them fails saying so."""
+    from endoforce.inverse.deep import invert_meridian
+
+    if options:
+        raise ValueError(f"[invert] {', '.join(sorted(options))}: options of the flat growth "
+                         "fit (docs/model.md §8); this membrane is not a graph, and its deep "
+                         "fit along s (§12.9) takes none")
+    m = run.balance.meridian
+    return invert_meridian(m.s_nm, m.r_nm, m.z_nm, m.psi, run.balance.state.f_A_n_mpa,
+                           run.balance.params)[0]
 
 
 def curve_grid(R_A_nm: float) -> np.ndarray:

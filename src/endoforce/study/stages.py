@@ -33,8 +33,9 @@ FORCES_OPTIONS: dict[str, tuple[Any, ...]] = {
 #: which has no radial f_A(r) for growth, invert, regrow.
 PAPER_FORCES = {"coat": ("auto", "flat"), "force_direction": ("normal",),
                 "coat_along": ("arc",)}
-#: Stages that need the radial required force f_A(r) of a graph profile (docs/model.md §6).
-GRAPH_STAGES = ("growth", "invert", "regrow")
+#: Stages that need the radial required force f_A(r) of a graph profile (docs/model.md §6);
+#: "invert" runs on any membrane: the deep fit along s where it is not a graph (§12.9).
+GRAPH_STAGES = ("growth", "regrow")
 #: Numeric [forces] keys passed to the continuum wall model (wall_options of compute_forces):
 #: contact-face element size and element order (docs/model.md §5: converge the mesh yourself).
 WALL_OPTIONS = {"h_contact_nm": float, "order": int}
@@ -184,10 +185,11 @@ GROWTH = Stage("growth", (
     ("growth_forward_added_volume_nm3", "nm^3"), ("growth_forward_added_volume_ratio", "1"),
     ("growth_forward_added_subunits", "1"),
 ), _check_growth)
-#: The growth-profile inversion (docs/model.md §8): attributes of its result, the fitted
-#: state's mass budget (docs/model.md §7, "Mass budget") and its admissibility as an actin
-#: network (docs/model.md §8, "Admissibility"; ``admissible`` 1 or 0) under their summary.json
-#: names.
+#: The growth-profile inversion (docs/model.md §8; on a membrane that is not a graph the deep
+#: fit along s of §12.9, without the flat fit's hole radius and widths): attributes of its
+#: result, ``invert_converged`` (1 when its status is converged, else 0), the fitted state's
+#: mass budget (docs/model.md §7, "Mass budget") and its admissibility as an actin network
+#: (docs/model.md §8, "Admissibility"; ``admissible`` 1 or 0) under their summary.json names.
 INVERT = Stage("invert", (
     ("E_A", "1"), ("E_A_reference", "1"), ("hole_radius_nm", "nm"),
     ("hole_radius_spatial_nm", "nm"), ("width_20_80_nm", "nm"), ("width_20_80_relative", "1"),
@@ -195,7 +197,7 @@ INVERT = Stage("invert", (
     ("forward_solves", "1"), ("growth_added_volume_nm3", "nm^3"),
     ("growth_added_volume_ratio", "1"), ("growth_added_subunits", "1"),
     ("growth_total_subunits", "1"), ("admissible", "1"), ("max_stretch", "1"),
-    ("max_strain_shear_equivalent", "1"),
+    ("max_strain_shear_equivalent", "1"), ("invert_converged", "1"),
 ), _check_invert)
 
 
