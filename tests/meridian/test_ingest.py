@@ -348,12 +348,12 @@ def test_real_tomo14_mean_meridian_has_the_halves_depth_and_says_one_meridian_do
     m = mean.meridian
     assert mean.status == "stopped" and mean.smoothing_criterion == "cv"
     assert "the two sides differ" in mean.message and "do not share one meridian" in mean.message
-    # measured: asymmetry 4.2 nm, scatter 1.19 nm, rms 7.0 nm
+    # measured: asymmetry 4.2 nm, scatter 1.19 nm, rms 7.2 nm
     assert 0.5 < mean.scatter_nm < 2.0
     assert mean.asymmetry_nm > QUALITY_FACTOR * mean.scatter_nm
     assert mean.rms_residual_nm > QUALITY_FACTOR * mean.scatter_nm
     depths = [h.depth_nm for h in ms.halves]
-    # measured: 71.0 nm, among the halves' (median 85 nm); not a truth: the fit did not converge
+    # measured: 80.0 nm, among the halves' (median 85 nm); not a truth: the fit did not converge
     assert min(depths) < m.depth_nm < max(depths)
     ends = sorted(h.arc_length_nm for h in ms.halves)
     assert ends[0] < m.s_nm[-1] <= ends[len(ends) // 2] + 1e-6

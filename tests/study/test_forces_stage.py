@@ -62,9 +62,9 @@ def test_a_study_over_tomo14_returns_what_endoforce_forces_returns(tmp_path):
         assert study[key] == pytest.approx(from_cli[key], rel=1e-12, abs=0.0), key
     # the any-depth numbers of docs/anydepth.md, not a Gaussian's: the site is asymmetric and
     # its slices partly off the axis, so one meridian does not describe it (status stopped)
-    assert study["depth_nm"] == pytest.approx(70.96, abs=0.05)
-    assert study["F_axial_pN"] == pytest.approx(-225.85, abs=0.05)
-    assert study["F_axial_res_pN"] == pytest.approx(-45.20, abs=0.05)
+    assert study["depth_nm"] == pytest.approx(80.01, abs=0.05)
+    assert study["F_axial_pN"] == pytest.approx(-158.64, abs=0.05)
+    assert study["F_axial_res_pN"] == pytest.approx(-47.69, abs=0.05)
     assert study["halves_used"] == 34
     assert study["asymmetry_nm"] > 3 * study["scatter_nm"]
     # outputs the spline meridian does not define are empty cells, not errors

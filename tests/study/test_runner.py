@@ -220,7 +220,8 @@ def test_invert_options_go_to_invert_and_inversion_options(tmp_path, monkeypatch
                     options=inverse.InversionOptions()):
         seen.update(method=method, linear=linear, options=options)
         return types.SimpleNamespace(E_A=0.2, hole_radius_nm=46.0, reachable=True,
-                                     r_nm=r_nm, g=np.ones_like(r_nm), budget=None, status="converged")
+                                     r_nm=r_nm, g=np.ones_like(r_nm), budget=None,
+                                     status="converged")
 
     monkeypatch.setattr(inverse, "invert", fake_invert)
     spec = {"study": {"name": "a", "wall": "spring", "run": ["forces", "invert"],

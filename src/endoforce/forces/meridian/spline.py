@@ -73,11 +73,15 @@ TAIL_FRACTION = 0.1
 #: WARM_GAIN of the objective; then GCV.
 LOG_LAM_START = 2.0
 WARM_GAIN = 0.01
+#: ... by a step whose gain ratio (actual / predicted) is at least this (module code).
+WARM_MIN_RATIO = 0.25
 #: Converged also when a step could gain less than this fraction of the objective (the
 #: objective's own rounding, footpoints included, is ~1e-12 of it).
 TOL_GAIN = 1e-10
 #: Initial Levenberg-Marquardt damping (relative to the diagonal).
 LM_START = 1e-9
+#: Damping beyond which the steps are nil: the fit has stalled (it is not converged).
+LM_MAX = 1e12
 #: lam is held once GCV moves it by less than this (decades) between steps.
 LAM_SETTLED_DEX = 0.05
 #: From this many contours on, lam is chosen by K-fold cross-validation over contours
@@ -356,6 +360,7 @@ def _fit_psi(halves: Sequence[PointSet], smoothing: float | None, knot_spacing_n
     warm = smoothing is None
     converged = frozen = False
     mu, nu, n_iter, accepted = LM_START, 2.0, 0, 0
+    chosen_at = -1  # accepted steps when lam was last chosen
     for n_iter in range(1, max_iter + 1):  # noqa: B007 (reported)
         if smoothing is None and not (warm or frozen):
             if criterion == "cv":
@@ -381,9 +386,11 @@ def _fit_psi(halves: Sequence[PointSet], smoothing: float | None, knot_spacing_n
             if criterion == "cv" and CV_ONE_STANDARD_ERROR:
                 best = _one_standard_error(cv, lam_scale, best, grid_l)
             new = lam_scale * 10.0 ** best
-            # lam is re-chosen until it settles, then held, so the steps can converge.
-            frozen = abs(np.log10(new / lam)) < LAM_SETTLED_DEX
-            lam = new
+            # lam is re-chosen until it settles, then held, so the steps can converge; settled
+            # means chosen again after a step was taken (after a rejected step the state, and
+            # so the choice, is the same: that is no evidence)
+            frozen = accepted > chosen_at and abs(np.log10(new / lam)) < LAM_SETTLED_DEX
+            lam, chosen_at = new, accepted
         M = A + lam * Pt
         rhs = -(b + lam * Pt @ theta)
         step = np.linalg.solve(M + mu * np.diag(np.maximum(np.diag(M), 1e-12)), rhs)
@@ -405,7 +412,12 @@ def _fit_psi(halves: Sequence[PointSet], smoothing: float | None, knot_spacing_n
             mu *= max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3)
             nu, accepted = 2.0, accepted + 1
             A, b, dWd, J = normal_equations(mdl, s, psi, d)
-            warm = warm and phi0 - phi1 > WARM_GAIN * phi0
+            # the warm start ends where a step gains little, but not where a poor step (gain
+            # ratio under WARM_MIN_RATIO) happened to while it could gain much: the CV of a
+            # state that far off picks a near-interpolating lam
+            little = phi0 - phi1 <= WARM_GAIN * phi0 and (
+                rho >= WARM_MIN_RATIO or predicted <= WARM_GAIN * phi0)
+            warm = warm and not little
             if settled and np.max(np.abs(step[:p])) < TOL_PSI \
                     and np.max(np.abs(step[p:]), initial=0.0) < TOL_OFFSET_NM:
                 converged = True
@@ -413,6 +425,8 @@ def _fit_psi(halves: Sequence[PointSet], smoothing: float | None, knot_spacing_n
         else:
             mu *= nu
             nu *= 2.0
+            if mu > LM_MAX:  # no step helps at any damping: stalled, not converged
+                break
     lin = Linearised(A, b, Pt, theta, dWd, n_eff, lam_scale * 10.0 ** LOG_LAM_RANGE[0])
     _, gcv, edf = lin.step(lam)
     cv_score = (_ContourCV(J, d, w, Pt, theta, fold, contour_of, p, n_eff).score(lam)
