@@ -109,13 +109,25 @@ def clean_row(shape: str, depth: int, sol: Any) -> dict[str, Any]:
             "clean": {k: getattr(run.balance, k) for k in KEYS}}
 
 
-def seed_row(shape: str, depth: int, sol: Any, seed: int) -> dict[str, Any]:
-    """One noise seed: the forces and their bands, ``required_force(..., bands=N_DRAWS)``."""
+def seed_row(shape: str, depth: int, sol: Any, seed: int,
+             method: str = "resample") -> dict[str, Any]:
+    """One noise seed: the forces and their bands, ``required_force(..., bands=N_DRAWS,
+    band_method=method)``; the parametric bands' keys are prefixed ``parametric_``, with the
+    draws' samples (for other intervals from the same draws) and the noise they drew."""
     from endoforce.forces.stage import BAND_KEYS, required_force
 
     t0 = time.perf_counter()
-    run = required_force(loop_params()[shape], bands=N_DRAWS, **INVERSE,
+    run = required_force(loop_params()[shape], bands=N_DRAWS, band_method=method, **INVERSE,
                          profiles=_profiles(sol.meridian, N_CONTOURS, NOISE_NM, seed))
+    if method == "parametric":
+        return {"shape": shape, "depth": depth, "seed": seed,
+                "parametric_elapsed_s": time.perf_counter() - t0,
+                "parametric_n_failed": run.bands.n_failed,
+                "parametric_noise_nm": run.bands.noise_nm,
+                **{k: getattr(run.balance, k) for k in KEYS},
+                "parametric_band": {k: list(run.bands.bands.get(BAND_KEYS[k], (np.nan, np.nan)))
+                                    for k in KEYS},
+                "parametric_samples": {k: run.bands.samples[k].tolist() for k in KEYS}}
     return {"shape": shape, "depth": depth, "seed": seed, "elapsed_s": time.perf_counter() - t0,
             "smoothing_nm2": run.meridian_fit.smoothing, "n_failed": run.bands.n_failed,
             **{k: getattr(run.balance, k) for k in KEYS},
@@ -142,9 +154,11 @@ def before_row(shape: str, depth: int, sol: Any, seed: int) -> dict[str, Any]:
                             for k in KEYS}}
 
 
-def run_rows(seeds: range, before: bool = False, only: str | None = None) -> dict[str, Any]:
-    """The rows of ``seeds`` for every shape (``only``: "shape:depth"): the current bands, or
-    with ``before`` only the bands of the same draws at the full fit's weight (a second pass)."""
+def run_rows(seeds: range, before: bool = False, only: str | None = None,
+             method: str = "resample") -> dict[str, Any]:
+    """The rows of ``seeds`` for every shape (``only``: "shape:depth"): the bands of ``method``,
+    or with ``before`` only the bands of the same draws at the full fit's weight (a second
+    pass)."""
     sols = forward_shapes()
     out: dict[str, Any] = {"clean": [], "seeds": []}
     for (shape, depth), sol in sols.items():
@@ -152,7 +166,8 @@ def run_rows(seeds: range, before: bool = False, only: str | None = None) -> dic
             continue
         out["clean"].append(clean_row(shape, depth, sol))
         for seed in seeds:
-            row = (before_row if before else seed_row)(shape, depth, sol, seed)
+            row = (before_row(shape, depth, sol, seed) if before
+                   else seed_row(shape, depth, sol, seed, method))
             out["seeds"].append(row)
             print(f"{shape} {depth} seed {seed}: {json.dumps(row)}", flush=True)
     return out
@@ -270,12 +285,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--before", metavar="A:B",
                     help="compute the bands before (the full fit's weight) of seeds A to B-1")
     ap.add_argument("--shape", help="with --run or --before: only this shape:depth")
+    ap.add_argument("--method", default="resample", choices=("resample", "parametric"),
+                    help="with --run: how the bands' draws are made (docs/model.md §12.7)")
     ap.add_argument("--out", type=Path, help="the JSON that --run or --before writes")
     ap.add_argument("--merge", nargs="+", type=Path, help="merge --run outputs into the JSON")
     args = ap.parse_args(argv)
     if args.run or args.before:
         a, b = (int(v) for v in (args.run or args.before).split(":"))
-        rows = run_rows(range(a, b), bool(args.before), args.shape)
+        rows = run_rows(range(a, b), bool(args.before), args.shape, args.method)
         args.out.write_text(json.dumps(rows, indent=1))
         return 0
     if args.merge:

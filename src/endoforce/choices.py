@@ -187,3 +187,6 @@ PSI_FIT_MAX_NM = 46.0
 
 #: How traced halves become the membrane (docs/model.md §2 and §12.1).
 PROFILE_FITS: tuple[str, ...] = ("auto", "gaussian", "spline")
+
+#: How the draws of the bands are made (docs/model.md §12.7 "Bands"); the first is the default.
+BAND_METHODS: tuple[str, ...] = ("resample", "parametric")

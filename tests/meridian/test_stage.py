@@ -87,6 +87,22 @@ def test_bands_bootstrap_the_halves(tmp_path):
         assert np.isfinite(lo) and lo <= hi
 
 
+def test_parametric_bands_re_trace_the_fit(tmp_path):
+    path = write_synthetic_tracings(omega(np.linspace(0.0, 300.0, 3001)), tmp_path / "n.csv",
+                                    n_contours=4, noise_nm=0.3, seed=1)
+    res = runner.invoke(app, ["forces", "--profiles", str(path), "--wall", "none", "--set",
+                              "P0=0", "--bands", "3", "--band-method", "parametric",
+                              "--no-figures", "--out", str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["bands_n_draws"] == 3 and summary["bands_method"] == "parametric"
+    # the tracing's 0.3 nm, estimated from the fit's residuals (~1300 points: 10 % is > 5 SE)
+    assert summary["bands_noise_nm"] == pytest.approx(0.3, rel=0.1)
+    for key in ("F_A_band_pN", "F_axial_band_pN", "F_axial_res_band_pN"):
+        lo, hi = summary[key]
+        assert np.isfinite(lo) and lo <= hi
+
+
 def test_bands_need_traced_profiles(tmp_path):
     res = runner.invoke(app, ["forces", "--bands", "3", "--out", str(tmp_path)])
     assert res.exit_code == 2 and "bands need traced profiles" in " ".join(res.output.split())

@@ -155,6 +155,7 @@ def forces(
     coat_along: CoatAlongOpt = CoatAlongChoice.arc,
     profile_fit: ProfileFitOpt = ProfileFitChoice.auto,
     bands: BandsOpt = 0,
+    band_method: opt.BandMethodOpt = opt.BandMethodChoice.resample,
     seed: SeedOpt = 0,
     membrane_form: MembraneFormOpt = MembraneFormChoice.full,
     fm_from: FMSourceOpt = FMSource.gaussian,
@@ -176,7 +177,7 @@ def forces(
                  voxel_nm=voxel_nm, wall=wall.value, membrane_form=membrane_form.value,
                  coat=coat.value, force_direction=force_direction.value,
                  coat_along=coat_along.value, profile_fit=profile_fit.value, bands=bands,
-                 slices=slices.value, slice_nm=slice_nm,
+                 slices=slices.value, slice_nm=slice_nm, band_method=band_method.value,
                  seed=seed, fm_from=fm_from.value, poly_fit_max_nm=poly_fit_max_nm,
                  out_dir=out, vtk=vtk, figures=figures, progress=_log)
     console.print(f"[green]wrote[/] {escape(str(out))}/summary.json, forces.csv"

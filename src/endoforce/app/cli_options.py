@@ -13,6 +13,7 @@ from typing import Annotated, Any
 import typer
 
 from endoforce.choices import (
+    BAND_METHODS,
     BASES,
     COAT_ALONG,
     COATS,
@@ -59,6 +60,7 @@ CoatChoice = _choices("CoatChoice", *COATS)
 DirectionChoice = _choices("DirectionChoice", *FORCE_DIRECTIONS)
 CoatAlongChoice = _choices("CoatAlongChoice", *COAT_ALONG)
 ProfileFitChoice = _choices("ProfileFitChoice", *PROFILE_FITS)
+BandMethodChoice = _choices("BandMethodChoice", *BAND_METHODS)
 BaseChoice = _choices("BaseChoice", *BASES.offered)
 BaseOpt = Annotated[BaseChoice, typer.Option(
     "--base", help="Outer end of the forward shape (docs/model.md §12.8): contact (flat on the "
@@ -84,6 +86,10 @@ CoatAlongOpt = Annotated[CoatAlongChoice, typer.Option(
 BandsOpt = Annotated[int, typer.Option(
     "--bands", min=0, help="Bootstrap draws over the traced halves for the 5-95 % bands "
                            "F_A_band_pN, F_axial_band_pN in summary.json (0: none).")]
+BandMethodOpt = Annotated[BandMethodChoice, typer.Option(
+    "--band-method", help="How the bands' draws are made: resample the traced halves, or "
+                          "parametric (the fitted spline meridian re-traced with the tracing's "
+                          "own noise; spline path only; docs/model.md §12.7 \"Bands\").")]
 SeedOpt = Annotated[int, typer.Option(help="Seed of the bootstrap draws.")]
 DepthOpt = Annotated[list[float] | None, typer.Option(
     "--depth", help="Target depth of the pole below the far field, nm (repeatable, "

@@ -11,7 +11,7 @@ files (the application's ``endoforce.app.stages.forces`` writes them).
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,7 +21,13 @@ import numpy as np
 
 from endoforce.choices import PSI_FIT_MAX_NM
 from endoforce.forces.balance import ForceBalance, check_width, compute_forces, solve_balance
-from endoforce.forces.bootstrap import BAND_PERCENTILES, bootstrap_draws, percentile_band
+from endoforce.forces.bands import (
+    BAND_KEYS,  # noqa: F401 (importers of the stage's names before bands moved out)
+    Bands,
+    bootstrap_bands,
+    check_band_method,
+    parametric_bands,
+)
 from endoforce.forces.tracings import ProfileError, TracedProfile
 from endoforce.params import Params
 from endoforce.results import Progress, Status, quiet, worst_status
@@ -30,67 +36,12 @@ if TYPE_CHECKING:
     from endoforce.forces.meridian.ingest import MeanMeridian
     from endoforce.forces.profile import MeanProfile
 
-#: The scalars that get bands, and their summary.json names.
-BAND_KEYS = {"F_A_pN": "F_A_band_pN", "F_axial_pN": "F_axial_band_pN",
-             "F_axial_res_pN": "F_axial_res_band_pN"}
 #: The forces given as a range over the sides when one meridian does not describe a site.
 SIDE_KEYS = ("F_A_pN", "F_axial_pN", "F_axial_res_pN")
 #: ``profile_fit="auto"`` takes the arc-length spline of docs/model.md §12.1 when the mean
 #: profile is steeper than this (|dw/dr| > 2, 63 degrees): a Gaussian graph cannot follow such
 #: walls (a pit deeper than it is wide), though every contour is still single-valued in r.
 AUTO_MAX_SLOPE = 2.0
-
-
-# ------------------------------------------------------------------------------ the bands
-
-
-@dataclass(frozen=True)
-class Bands:
-    """Bootstrap bands of the headline forces over resampled halves.
-
-    Attributes
-    ----------
-    bands : summary name (``F_A_band_pN``, ...) -> (5th, 95th percentile), pN.
-    samples : scalar name -> the values of the draws that succeeded.
-    n_draws, n_failed : draws made, and draws whose forces could not be computed (their
-        errors are in ``errors``, first few).
-    """
-
-    bands: dict[str, tuple[float, float]]
-    samples: dict[str, np.ndarray]
-    n_draws: int
-    n_failed: int
-    errors: tuple[str, ...] = ()
-
-    def summary(self) -> dict[str, Any]:
-        out: dict[str, Any] = {k: list(v) for k, v in self.bands.items()}
-        out.update(bands_n_draws=self.n_draws, bands_n_failed=self.n_failed)
-        return out
-
-
-def bootstrap_bands(n_halves: int, draw: Callable[[np.ndarray], ForceBalance],
-                    n_draws: int, seed: int = 0) -> Bands:
-    """Resample ``n_halves`` halves with replacement ``n_draws`` times
-    (:func:`endoforce.forces.bootstrap.bootstrap_draws`, the draws of a bootstrap study too);
-    ``draw(indices)`` balances one resample. A draw that fails (a resample with no pulling
-    region, ...) is counted and left out, never silently replaced."""
-    values: dict[str, list[float]] = {k: [] for k in BAND_KEYS}
-    errors: list[str] = []
-    for one in bootstrap_draws(n_halves, n_draws, seed):
-        try:
-            balance = draw(np.asarray(one.halves, dtype=int))
-        except (ValueError, ArithmeticError) as exc:
-            errors.append(f"{type(exc).__name__}: {exc}")
-            continue
-        for k in values:
-            values[k].append(float(getattr(balance, k)))
-    samples = {k: np.asarray(v, float) for k, v in values.items()}
-    bands = {}
-    for k, name in BAND_KEYS.items():
-        if np.isfinite(samples[k]).any():
-            lo, hi = percentile_band(samples[k], BAND_PERCENTILES)
-            bands[name] = (float(lo), float(hi))
-    return Bands(bands, samples, n_draws, len(errors), tuple(errors[:5]))
 
 
 # ------------------------------------------------------------------------------ the result
@@ -189,7 +140,8 @@ def required_force(params: Params | None = None, *,
                    coat: str = "auto", force_direction: str = "normal",
                    coat_along: str = "arc", profile_fit: str = "auto", slices: str = "auto",
                    include_membrane: bool = True, include_coat: bool = True, bands: int = 0,
-                   seed: int = 0, wall_options: dict[str, Any] | None = None,
+                   band_method: str = "resample", seed: int = 0,
+                   wall_options: dict[str, Any] | None = None,
                    progress: Progress = quiet, slice_nm: float | None = None) -> ForcesResult:
     """Required actin force on a membrane (docs/model.md §2–6, §12): what ``endoforce
     forces`` computes, and studies and sites with it.
@@ -219,7 +171,10 @@ def required_force(params: Params | None = None, *,
         "through-axis", or "auto"; one slice's thickness, nm (forces.meridian.stacked).
     include_membrane, include_coat : f_M and f_CGP in the balance (the paper's spring-bed
         figures leave both out).
-    bands : bootstrap draws over the halves for 5-95 % bands of F_A and F_axial (0: none).
+    bands : bootstrap draws for 5-95 % bands of F_A, F_axial and F_axial_res (0: none).
+    band_method : how a draw is made (§12.7 "Bands"): "resample" the traced halves with
+        replacement, or "parametric": the fitted spline meridian re-traced with the tracing's
+        own noise (the spline path only).
     seed : seed of the bootstrap draws.
     wall_options : options of the wall solver (mesh size, order, spring factor).
 
@@ -231,6 +186,9 @@ def required_force(params: Params | None = None, *,
     """
     t0 = time.perf_counter()
     params = Params() if params is None else params
+    if check_band_method(band_method) == "parametric" and bands and profile_fit == "gaussian":
+        raise ValueError("band_method 'parametric' re-traces the spline meridian: it needs "
+                         "profile_fit 'spline' or 'auto', not 'gaussian'")
     if (bands or halves is not None) and not profiles:
         raise ValueError(f"{'bands' if bands else 'halves'} need traced profiles (--profiles): "
                          "the bootstrap resamples their halves")
@@ -249,11 +207,15 @@ def required_force(params: Params | None = None, *,
             graph = graph_profiles(profiles, voxel_nm, selection, profile_fit)
         if profiles and graph is None:
             balance, fit, band, sides = _meridian_forces(params, profiles, selection, voxel_nm,
-                                                         halves, bands, seed, model, progress)
+                                                         halves, bands, seed, model, progress,
+                                                         band_method)
             return ForcesResult(balance=balance, meridian_fit=fit, bands=band,
                                 profile_files=files, selection=selection, fm_from="spline",
                                 elapsed_s=time.perf_counter() - t0, sides=sides)
         pset, mean = graph or (None, None)
+        if bands and band_method == "parametric":
+            raise ValueError("band_method 'parametric' re-traces the spline meridian: these "
+                             "halves took the Gaussian fit (profile_fit 'spline' forces it)")
         if mean is not None:
             mean = mean if halves is None else pset.gaussian(halves)
             for skipped in mean.skipped:
@@ -317,7 +279,8 @@ def _graph_balance(params: Params, shape: Any, membrane_shape: Any, model: dict[
 
 def _meridian_forces(params: Params, profiles: Sequence[Any], selection: str | None,
                      voxel_nm: float | None, halves: Sequence[int] | None, bands: int,
-                     seed: int, model: dict[str, Any], progress: Progress
+                     seed: int, model: dict[str, Any], progress: Progress,
+                     band_method: str = "resample"
                      ) -> tuple[ForceBalance, MeanMeridian, Bands | None, dict[str, ForceBalance]]:
     """Traced halves of any depth -> the mean meridian (docs/model.md §12.1; a draw ``halves``
     chooses its own smoothing weight, §12.7 "Bands") -> its balance, with bands over the halves,
@@ -344,13 +307,20 @@ def _meridian_forces(params: Params, profiles: Sequence[Any], selection: str | N
              f"{balance.F_axial_pN:.1f} pN ({res})")
     sides = _side_balances(loaded, mean, params, model, progress) if mean.message else {}
     band = None
-    if bands:
+    if bands and band_method == "parametric":
+        from endoforce.forces.meridian.resample import noise_sigma_nm, parametric_mean
+
+        sigma = noise_sigma_nm(mean)
+        progress(f"bands: {bands} parametric draws, the fit re-traced with {sigma:.3f} nm noise")
+        band = parametric_bands(lambda rng: solve_balance(parametric_mean(
+            mean, sigma, rng, loaded.skipped).meridian, params, **model), bands, seed, sigma)
+    elif bands:
         progress(f"bands: {bands} bootstrap draws over {len(loaded.halves)} halves")
         band = bootstrap_bands(
             len(loaded.halves),
             lambda idx: solve_balance(loaded.mean(idx).meridian, params, **model), bands, seed)
-        if band.n_failed:
-            progress(f"bands: {band.n_failed} of {bands} draws failed ({band.errors[0]})")
+    if band is not None and band.n_failed:
+        progress(f"bands: {band.n_failed} of {bands} draws failed ({band.errors[0]})")
     return balance, mean, band, sides
 
 

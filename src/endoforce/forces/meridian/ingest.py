@@ -36,7 +36,7 @@ from __future__ import annotations
 import time
 from collections import Counter
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 from typing import TYPE_CHECKING, Any
 
@@ -66,6 +66,7 @@ from endoforce.forces.tracings import ProfileError, SkippedContour
 from endoforce.results import Status
 
 if TYPE_CHECKING:
+    from endoforce.forces.meridian.spline import PsiFit
     from endoforce.forces.profile import MeanProfile
 
 # Public names, with those imported from here before orientation and the halves moved to halves.
@@ -123,6 +124,7 @@ class MeanMeridian:
     scatter_nm : the tracing's own point scatter (median over contours), nm.
     tip_dip_nm : how far the mean meridian dips below its pole, nm (0: the pole is deepest).
     message : what stopped it, in words ("" when converged).
+    psi_fit : the spline fit itself (its residuals re-noise the parametric bands, §12.7).
     """
 
     meridian: Meridian
@@ -140,6 +142,7 @@ class MeanMeridian:
     scatter_nm: float = float("nan")
     tip_dip_nm: float = 0.0
     message: str = ""
+    psi_fit: PsiFit | None = field(default=None, repr=False, compare=False)
 
     def summary(self) -> dict[str, Any]:
         """Scalar fields with their units, and the status."""
@@ -443,4 +446,4 @@ def fit_mean_meridian(halves: Sequence[MeridianHalf], *, weights: Sequence[float
                         status=Status.STOPPED if message else Status.CONVERGED,
                         n_iterations=fit.n_iterations, elapsed_s=time.perf_counter() - t0,
                         asymmetry_nm=asym, scatter_nm=scatter, tip_dip_nm=dip,
-                        message=message)
+                        message=message, psi_fit=fit)

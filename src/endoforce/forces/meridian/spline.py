@@ -142,6 +142,8 @@ class PsiFit:
     n_iterations: int
     criterion: str = "gcv"
     cv: float = float("nan")
+    kept: tuple[np.ndarray, ...] = ()  # each half's points in the fit (the tail left out)
+    residual_nm: tuple[np.ndarray, ...] = ()  # their signed normal distances to the curve
 
 
 
@@ -257,6 +259,7 @@ def _fit_psi(halves: Sequence[PointSet], smoothing: float | None, knot_spacing_n
     s_cut += max(TAIL_NM, TAIL_FRACTION * s_cut)
     halves = [PointSet(h.r_nm[k], h.z_nm[k], h.s0_nm[k], h.contour, h.side, h.weight, h.frame)
               for h in halves for k in [h.s0_nm <= s_cut]]
+    kept = tuple(h.s0_nm <= s_cut for h in halves)
     s_model = 1.05 * max(float(np.max(h.s0_nm)) for h in halves) + 5.0
     basis = Basis(s_model, knot_spacing_nm)
     h = WORK_STEP_NM
@@ -425,4 +428,4 @@ def _fit_psi(halves: Sequence[PointSet], smoothing: float | None, knot_spacing_n
                   smoothing=float(lam), gcv=float(gcv) if smoothing is None else float("nan"),
                   edf=float(edf), rms_nm=float(np.sqrt(w @ (d * d) / n_eff)),
                   converged=converged, n_iterations=n_iter, criterion=criterion,
-                  cv=cv_score)
+                  cv=cv_score, kept=kept, residual_nm=tuple(np.split(d, splits)))
