@@ -7,7 +7,9 @@ loop's noisy cases) are traced as :data:`N_CONTOURS` contours with :data:`NOISE_
 noise (``endoforce.forces.meridian.synthetic.synthetic_contours``, one noise seed per row) and
 read back by :func:`endoforce.forces.stage.required_force` with :data:`N_DRAWS` bootstrap draws,
 each draw choosing its own smoothing weight. Beside them, from the same draws, the bands as they
-were before (every draw at the full fit's weight), for comparison.
+were before (every draw at the full fit's weight), for comparison; and the parametric bands
+(``band_method="parametric"``: the fit re-traced with the tracing's own noise, docs/model.md
+§12.7 "Bands"), from ``--run A:B --method parametric``, whose rows keep their draws' samples.
 
 F_A (the pulling region) is counted only where the clean tracing's F_A recovers the imposed force
 to :data:`F_A_CLEAN_REL` (the closed loop's 2 %): elsewhere the pulling region of the traced
@@ -19,9 +21,12 @@ docs/anydepth.md holds the table between ``<!-- numbers:band_coverage -->`` and
 Usage::
 
     nice .venv/bin/python scripts/band_coverage.py --run 1:11 --out /tmp/a.json  # seeds 1-10
+    nice .venv/bin/python scripts/band_coverage.py --run 1:21 --method parametric \
+        --shape coated:20 --out /tmp/p.json                     # parametric bands, one shape
     .venv/bin/python scripts/band_coverage.py --merge /tmp/a.json /tmp/b.json    # -> the JSON
     .venv/bin/python scripts/band_coverage.py            # rewrite the docs block from the JSON
-    .venv/bin/python scripts/band_coverage.py --check    # recompute CHECK_ROWS, check the page
+    .venv/bin/python scripts/band_coverage.py --check    # recompute CHECK_ROWS (and the first
+                                                         # draws of PARAMETRIC_CHECK_ROW)
 """
 
 from __future__ import annotations
@@ -52,6 +57,11 @@ F_A_CLEAN_REL = 0.02
 #: The rows ``--check`` recomputes: (shape, depth, seed); the shallow coated pit's seed 3 is the
 #: one whose band of the resultant missed before (docs/anydepth.md).
 CHECK_ROWS = (("coated", 20, 3), ("bare", 120, 1))
+#: The parametric row ``--check`` recomputes, and how many of its first draws: draw i of a seed
+#: is the same for any number of draws (its generator is spawned i-th from the seed), so the first
+#: few recomputed match the JSON's first samples.
+PARAMETRIC_CHECK_ROW = ("coated", 20, 3)
+PARAMETRIC_CHECK_DRAWS = 3
 #: ``--check``: a recomputed number matches the JSON's to this, pN (the fits are deterministic;
 #: the tolerance allows for other BLAS builds).
 CHECK_ABS_PN = 1e-3
@@ -117,9 +127,8 @@ def seed_row(shape: str, depth: int, sol: Any, seed: int,
     from endoforce.forces.stage import BAND_KEYS, required_force
 
     t0 = time.perf_counter()
-    run = required_force(loop_params()[shape], bands=N_DRAWS, band_method=method, **INVERSE,
-                         profiles=_profiles(sol.meridian, N_CONTOURS, NOISE_NM, seed))
     if method == "parametric":
+        run = _parametric_run(shape, depth, sol, seed, N_DRAWS)
         return {"shape": shape, "depth": depth, "seed": seed,
                 "parametric_elapsed_s": time.perf_counter() - t0,
                 "parametric_n_failed": run.bands.n_failed,
@@ -128,11 +137,21 @@ def seed_row(shape: str, depth: int, sol: Any, seed: int,
                 "parametric_band": {k: list(run.bands.bands.get(BAND_KEYS[k], (np.nan, np.nan)))
                                     for k in KEYS},
                 "parametric_samples": {k: run.bands.samples[k].tolist() for k in KEYS}}
+    run = required_force(loop_params()[shape], bands=N_DRAWS, band_method=method, **INVERSE,
+                         profiles=_profiles(sol.meridian, N_CONTOURS, NOISE_NM, seed))
     return {"shape": shape, "depth": depth, "seed": seed, "elapsed_s": time.perf_counter() - t0,
             "smoothing_nm2": run.meridian_fit.smoothing, "n_failed": run.bands.n_failed,
             **{k: getattr(run.balance, k) for k in KEYS},
             "band": {k: list(run.bands.bands.get(BAND_KEYS[k], (np.nan, np.nan)))
                      for k in KEYS}}
+
+
+def _parametric_run(shape: str, depth: int, sol: Any, seed: int, n_draws: int) -> Any:
+    """``required_force`` of one noise seed with ``n_draws`` parametric draws."""
+    from endoforce.forces.stage import required_force
+
+    return required_force(loop_params()[shape], bands=n_draws, band_method="parametric",
+                          **INVERSE, profiles=_profiles(sol.meridian, N_CONTOURS, NOISE_NM, seed))
 
 
 def before_row(shape: str, depth: int, sol: Any, seed: int) -> dict[str, Any]:
@@ -190,6 +209,7 @@ def coverage(results: dict[str, Any]) -> list[dict[str, Any]]:
         if not seeds:
             continue
         before = [r for r in seeds if "before_band" in r]
+        para = [r for r in seeds if "parametric_band" in r]
         F = c["F_pN"]
         truth = {"F_axial_res_pN": F, "F_axial_pN": F, "F_A_pN": abs(F)}
         for k in KEYS:
@@ -206,6 +226,11 @@ def coverage(results: dict[str, Any]) -> list[dict[str, Any]]:
                 "width": float(np.median([np.diff(r["band"][k])[0] for r in seeds])),
                 "width_before": float(np.median([np.diff(r["before_band"][k])[0]
                                                  for r in before])) if before else np.nan,
+                "parametric": float(np.mean([_holds(r["parametric_band"][k], truth[k])
+                                             for r in para])) if para else np.nan,
+                "n_parametric": len(para),
+                "width_parametric": float(np.median([np.diff(r["parametric_band"][k])[0]
+                                                     for r in para])) if para else np.nan,
                 "bias": float(np.median(est) - truth[k]),
                 "spread": float(np.percentile(est, 95) - np.percentile(est, 5)),
                 "failed": int(sum(r["n_failed"] for r in seeds))})
@@ -215,18 +240,21 @@ def coverage(results: dict[str, Any]) -> list[dict[str, Any]]:
 def render(results: dict[str, Any]) -> str:
     names = {"F_axial_res_pN": "F_axial_res", "F_axial_pN": "F_axial", "F_A_pN": "F_A"}
     lines = ["| shape | depth nm | neck nm | force | truth pN | clean | seeds | band holds "
-             "the truth: own smoothing per draw | before: the full fit's | median band width "
-             "pN (before) | the seeds' 5-95 % spread of the estimate pN | median estimate − "
-             "truth pN |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "the truth: halves resampled, own smoothing per draw | before: the full fit's | "
+             "median band width pN (before) | parametric: the fit re-traced | its median band "
+             "width pN | the seeds' 5-95 % spread of the estimate pN | median estimate − truth "
+             "pN |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in coverage(results):
         neck = "—" if r["neck_nm"] is None else f"{r['neck_nm']:.1f}"
         now = f"{100 * r['now']:.0f} %"
         if not r["counted"]:
             now += " (not counted: clean F_A off)"
         before = (f"{100 * r['before']:.0f} % of {r['n_before']}" if r["n_before"] else "—")
+        para, para_w = (f"{100 * r['parametric']:.0f} % of {r['n_parametric']}",
+                        f"{r['width_parametric']:.2f}") if r["n_parametric"] else ("—", "—")
         lines.append(f"| {r['shape']} | {r['depth_nm']:.0f} | {neck} | {names[r['key']]} | "
                      f"{r['truth']:.3f} | {r['clean']:.3f} | {r['n']} | {now} | {before} | "
-                     f"{r['width']:.2f} ({r['width_before']:.2f}) | "
+                     f"{r['width']:.2f} ({r['width_before']:.2f}) | {para} | {para_w} | "
                      f"{r['spread']:.2f} | {r['bias']:+.2f} |")
     cov = [r for r in coverage(results) if r["counted"]]
     ok = [r for r in cov if r["now"] >= MIN_COVERAGE]
@@ -246,6 +274,25 @@ def render(results: dict[str, Any]) -> str:
                   f"forces with its bands took {np.median(t):.0f} s (median; "
                   f"{sum(t) / 60:.0f} min for all {len(seeds)}, benchmarks/RESULTS.md)."
                   + (f" Below {100 * MIN_COVERAGE:.0f} %: {short}." if short else "")]
+    para = [r for r in cov if r["n_parametric"]]
+    if para:
+        ok = [r for r in para if r["parametric"] >= MIN_COVERAGE]
+        short = "; ".join(f"{r['shape']} {r['depth_nm']:.0f} nm {names[r['key']]} "
+                          f"{100 * r['parametric']:.0f} % of {r['n_parametric']}"
+                          for r in para if r["parametric"] < MIN_COVERAGE)
+        ran = [r for r in seeds if "parametric_band" in r]
+        t = [r["parametric_elapsed_s"] for r in ran]
+        noise = np.median([r["parametric_noise_nm"] for r in ran])
+        n = min(r["n_parametric"] for r in para)
+        lines += ["", f"Parametric (`--band-method parametric`): {len(ok)} of the {len(para)} "
+                      f"counted bands it was run on hold the truth in at least "
+                      f"{100 * MIN_COVERAGE:.0f} % of the seeds (a coverage of 90 % from {n} "
+                      f"seeds has a standard error of {100 * np.sqrt(0.09 / n):.0f} points); "
+                      f"failed draws {sum(r.get('parametric_n_failed', 0) for r in seeds)} of "
+                      f"{N_DRAWS * len(t)}; the noise it drew (sigma^2 = RSS / (n - edf)) "
+                      f"{noise:.3f} nm (median; the tracing's {NOISE_NM:g} nm). One seed took "
+                      f"{np.median(t):.0f} s (median)."
+                      + (f" Below {100 * MIN_COVERAGE:.0f} %: {short}." if short else "")]
     return "\n".join(lines)
 
 
@@ -262,6 +309,15 @@ def check(results: dict[str, Any]) -> int:
             if any(not np.isclose(a, b, rtol=0.0, atol=CHECK_ABS_PN) for a, b in pairs):
                 bad.append(f"{shape} {depth} seed {seed} {k}: now {new[k]:.4f} "
                            f"{new['band'][k]}, the JSON {old[k]:.4f} {old['band'][k]}")
+    shape, depth, seed = PARAMETRIC_CHECK_ROW
+    new_run = _parametric_run(shape, depth, sols[shape, depth], seed, PARAMETRIC_CHECK_DRAWS)
+    old = next(r for r in results["seeds"]
+               if (r["shape"], r["depth"], r["seed"]) == (shape, depth, seed))
+    for k in KEYS:
+        now = [getattr(new_run.balance, k), *new_run.bands.samples[k]]
+        was = [old[k], *old["parametric_samples"][k][:PARAMETRIC_CHECK_DRAWS]]
+        if len(now) != len(was) or not np.allclose(now, was, rtol=0.0, atol=CHECK_ABS_PN):
+            bad.append(f"{shape} {depth} seed {seed} parametric {k}: now {now}, the JSON {was}")
     for line in bad:
         print(line)
     return 1 if bad else 0
