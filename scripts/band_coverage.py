@@ -65,6 +65,8 @@ PARAMETRIC_CHECK_DRAWS = 3
 #: ``--check``: a recomputed number matches the JSON's to this, pN (the fits are deterministic;
 #: the tolerance allows for other BLAS builds).
 CHECK_ABS_PN = 1e-3
+#: The stage's 5-95 % (endoforce.forces.bootstrap.BAND_PERCENTILES).
+BAND_PERCENTILES = (5.0, 95.0)
 KEYS = ("F_axial_res_pN", "F_axial_pN", "F_A_pN")
 INVERSE = dict(wall="none", coat="full", coat_along="area", force_direction="normal",
                profile_fit="spline")
@@ -199,6 +201,14 @@ def _holds(band: list[float], truth: float) -> bool:
     return bool(band[0] <= truth <= band[1])
 
 
+def _basic(row: dict[str, Any], key: str) -> list[float]:
+    """The "basic" bootstrap interval of a parametric row's draws: their 5-95 % band reflected
+    about the estimate, [2 F - q95, 2 F - q5] (the bias of the draws about the estimate taken
+    for the estimate's about the truth). Compared, not offered."""
+    lo, hi = np.percentile(row["parametric_samples"][key], BAND_PERCENTILES)
+    return [2 * row[key] - hi, 2 * row[key] - lo]
+
+
 def coverage(results: dict[str, Any]) -> list[dict[str, Any]]:
     """Per shape and force: the fraction of seeds whose band holds the truth, now and before,
     the median band width, and the seeds' own scatter of the estimate."""
@@ -229,6 +239,8 @@ def coverage(results: dict[str, Any]) -> list[dict[str, Any]]:
                 "parametric": float(np.mean([_holds(r["parametric_band"][k], truth[k])
                                              for r in para])) if para else np.nan,
                 "n_parametric": len(para),
+                "basic": float(np.mean([_holds(_basic(r, k), truth[k]) for r in para]))
+                if para else np.nan,
                 "width_parametric": float(np.median([np.diff(r["parametric_band"][k])[0]
                                                      for r in para])) if para else np.nan,
                 "bias": float(np.median(est) - truth[k]),
@@ -242,19 +254,21 @@ def render(results: dict[str, Any]) -> str:
     lines = ["| shape | depth nm | neck nm | force | truth pN | clean | seeds | band holds "
              "the truth: halves resampled, own smoothing per draw | before: the full fit's | "
              "median band width pN (before) | parametric: the fit re-traced | its median band "
-             "width pN | the seeds' 5-95 % spread of the estimate pN | median estimate − truth "
-             "pN |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "width pN | its draws' basic interval (compared) | the seeds' 5-95 % spread of "
+             "the estimate pN | median estimate − truth pN |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in coverage(results):
         neck = "—" if r["neck_nm"] is None else f"{r['neck_nm']:.1f}"
         now = f"{100 * r['now']:.0f} %"
         if not r["counted"]:
             now += " (not counted: clean F_A off)"
         before = (f"{100 * r['before']:.0f} % of {r['n_before']}" if r["n_before"] else "—")
-        para, para_w = (f"{100 * r['parametric']:.0f} % of {r['n_parametric']}",
-                        f"{r['width_parametric']:.2f}") if r["n_parametric"] else ("—", "—")
+        para, para_w, basic = (f"{100 * r['parametric']:.0f} % of {r['n_parametric']}",
+                               f"{r['width_parametric']:.2f}", f"{100 * r['basic']:.0f} %"
+                               ) if r["n_parametric"] else ("—", "—", "—")
         lines.append(f"| {r['shape']} | {r['depth_nm']:.0f} | {neck} | {names[r['key']]} | "
                      f"{r['truth']:.3f} | {r['clean']:.3f} | {r['n']} | {now} | {before} | "
-                     f"{r['width']:.2f} ({r['width_before']:.2f}) | {para} | {para_w} | "
+                     f"{r['width']:.2f} ({r['width_before']:.2f}) | {para} | {para_w} | {basic} | "
                      f"{r['spread']:.2f} | {r['bias']:+.2f} |")
     cov = [r for r in coverage(results) if r["counted"]]
     ok = [r for r in cov if r["now"] >= MIN_COVERAGE]
@@ -264,7 +278,8 @@ def render(results: dict[str, Any]) -> str:
                       for r in cov if r["now"] < MIN_COVERAGE)
     seeds = [r for r in results["seeds"] if "band" in r]
     t = [r["elapsed_s"] for r in seeds]
-    lines += ["", f"{len(ok)} of the {len(cov)} counted bands hold the truth in at least "
+    lines += ["", f"Halves resampled (`--band-method resample`, the default): {len(ok)} of the "
+                  f"{len(cov)} counted bands hold the truth in at least "
                   f"{100 * MIN_COVERAGE:.0f} % of the seeds ({N_CONTOURS} contours, "
                   f"{NOISE_NM:g} nm noise, {N_DRAWS} draws, 5–95 %; a coverage of 90 % from "
                   f"{len(seeds) // len(results['clean'])} seeds has a standard error of "

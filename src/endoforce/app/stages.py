@@ -59,7 +59,7 @@ def forces(params: Params | None = None, *, out_dir: str | Path | None = None,
     :func:`endoforce.forces.stage.required_force` (every keyword of ``options`` is one of its:
     ``profiles``, ``selection``, ``voxel_nm``, ``halves``, ``wall``, ``membrane_form``,
     ``fm_from``, ``poly_fit_max_nm``, ``coat``, ``force_direction``, ``coat_along``,
-    ``profile_fit``, ``include_membrane``, ``include_coat``, ``bands``, ``seed``,
+    ``profile_fit``, ``include_membrane``, ``include_coat``, ``bands``, ``band_method``, ``seed``,
     ``wall_options``), with its files.
 
     Parameters
