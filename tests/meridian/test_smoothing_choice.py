@@ -20,18 +20,19 @@ BARE = Params(sigma=0.02, P0=0.0, kappa_CGP=0.0)
 
 
 @pytest.mark.slow
-def test_a_noisy_tube_gets_a_smoothing_weight_like_its_neighbours_seeds():
+def test_a_noisy_tube_is_not_fitted_far_from_its_points_nor_called_converged_across_the_axis():
     """The bare tube pulled to ~125 nm, traced as 12 contours with 0.5 nm noise: seed 4 (of
     docs/anydepth.md's band coverage) once got the weight 3e-6 nm^2 (edf 211, against ~1e6 and
     edf ~52 on the other seeds), its fit rms 0.79 nm against a scatter of 0.48 nm, F_A 41 pN
-    against 7.5 imposed. The smooth warm start then ended on one poor step (gain ratio 0.009)
-    far from the fit, where the cross-validation over contours is no guide; now a poor step
-    does not end it. Stated: the fit's rms within 10 % of the tracing's scatter (measured 0.496
-    against 0.476 nm: no longer a fit worse than its noise), the weight above 1e2 nm^2
-    (measured 1.9e3, edf 75), F_A within 25 % of the imposed pull (measured 8.90 against 7.54
-    pN, +18 %: on this seed the cross-validation score is flat within 2 % over ten decades of
-    the weight, and the data do not pin it; the other 19 seeds lie within -2 % to +7 %), and
-    seed 1 as before (weight 3.48e6 nm^2, F_A 7.65 pN)."""
+    against 7.5 imposed, status converged. The smooth warm start had ended on one poor step
+    (gain ratio 0.009) far from the fit, where the cross-validation over contours is no guide;
+    now a poor step does not end it. The fit then lies within its noise (stated: rms within
+    10 % of the scatter; measured 0.496 against 0.476 nm, weight 1.9e3 nm^2, edf 75). Its
+    curve still reaches the axis beyond the pole (r = -11 nm at s ~ 58 nm; the pointwise force
+    runs to ~8e5 MPa there, F_axial to -1e4 pN): on this seed the cross-validation score is flat
+    within 2 % over ten decades of the weight, and no weight holds the curve. So it is stopped,
+    "crosses the axis" named, not converged. Seed 1 is as before (weight 3.48e6 nm^2, F_A 7.65
+    pN, converged)."""
     problem = ForwardProblem(kappa_B=BARE.kappa_B, lambda_far=BARE.sigma,
                              load=ActinLoad(area_nm2=2e3))
     # the targets of scripts/band_coverage.py, so that the 120 nm point is the same shape
@@ -48,7 +49,24 @@ def test_a_noisy_tube_gets_a_smoothing_weight_like_its_neighbours_seeds():
                                     profile_fit="spline")
     fit = runs[4].meridian_fit
     assert fit.rms_residual_nm < 1.1 * fit.scatter_nm
-    assert runs[4].balance.F_A_pN == pytest.approx(abs(sol.F_axial_pN), rel=0.25)
-    assert runs[1].meridian_fit.smoothing == pytest.approx(3.48e6, rel=0.01)
-    assert runs[1].balance.F_A_pN == pytest.approx(7.65, abs=0.01)
     assert np.isfinite(fit.smoothing) and fit.smoothing > 1e2
+    assert np.min(fit.meridian.r_nm[1:]) < 0
+    assert str(fit.status) == "stopped" and "reaches the axis beyond its pole" in fit.message
+    assert str(runs[4].status) == "stopped"
+    good = runs[1]
+    assert str(good.status) == "converged"
+    assert good.meridian_fit.smoothing == pytest.approx(3.48e6, rel=0.01)
+    assert good.balance.F_A_pN == pytest.approx(7.65, abs=0.01)
+    assert good.balance.F_A_pN == pytest.approx(abs(sol.F_axial_pN), rel=0.02)
+
+
+def test_a_meridian_that_reaches_the_axis_beyond_its_pole_is_flagged():
+    """quality_problems names a mean meridian whose radius beyond the pole reaches 0 (or
+    below), and only then; the other three tests as before."""
+    from endoforce.forces.meridian.quality import quality, quality_flags
+
+    clean = (0.4, 0.5, 0.5, 0.0)
+    assert quality_flags(*clean) == () and quality_flags(*clean, 0.2) == ()
+    assert quality_flags(*clean, 0.0) == ("crosses the axis",)
+    assert "r = -11.1 nm" in quality(*clean, -11.14)
+    assert quality_flags(5.0, 0.5, 0.5, 0.0, -1.0) == ("asymmetric", "crosses the axis")
