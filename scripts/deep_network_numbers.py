@@ -126,7 +126,8 @@ def neck_radius_nm(r_nm: np.ndarray, s_nm: np.ndarray, s_max_nm: float) -> float
 
 def starts(site: dict[str, Any]) -> str:
     """The fit of one site from the linear start and from the tanh start alone (same
-    iterations): E_A, status, iterations, seconds."""
+    iterations): E_A, status, iterations, forward solves (not seconds: a checked page holds
+    no timings)."""
     from endoforce.actin.deep_body import DeepOptions
     from endoforce.actin.deep_face import DeepFace
     from endoforce.inverse.deep import DEEP_MAX_ITERATIONS, invert_deep
@@ -135,7 +136,7 @@ def starts(site: dict[str, Any]) -> str:
 
     p = site["params"]
     face = DeepFace.from_meridian(site["s"], site["r"], site["z"], site["psi"], p.R_A)
-    lines = [f"| start ({site['label']}) | E_A | status | iterations | seconds |",
+    lines = [f"| start ({site['label']}) | E_A | status | iterations | forward solves |",
              "|---|---|---|---|---|"]
     tanh = InversionOptions(start="tanh", n_basis=20, check_reachability=False,
                             gauss_newton=GaussNewtonOptions(
@@ -144,7 +145,7 @@ def starts(site: dict[str, Any]) -> str:
         res = invert_deep(face, site["s"], site["f"], p, s_max_nm=site["s_max"],
                           options=DeepOptions(face="bonded"), inversion=options)
         lines.append(f"| {name} | {res.E_A:.3f} | {res.status} | {res.iterations} | "
-                     f"{res.elapsed_s:.0f} |")
+                     f"{res.forward_solves} |")
     return "\n".join(lines)
 
 
