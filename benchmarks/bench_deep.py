@@ -36,10 +36,11 @@ def main() -> None:
                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
             total = time.perf_counter() - t0
             s = json.loads((Path(tmp) / "summary.json").read_text())
-        print(f"run {i + 1}: process {total:.1f} s (exit {proc.returncode}); fit "
-              f"{s['elapsed_s']:.1f} s, {s['growth_model']} fit {s['status']}, start "
-              f"{s['start_profile']}, E_A {s['E_A']:.4f}, {s['iterations']} iterations, "
-              f"{s['forward_solves']} forward solves")
+        print(f"run {i + 1}: process {total:.1f} s (exit {proc.returncode}); forces "
+              f"{s['forces_elapsed_s']:.1f} s ({s['forces_status']}), fit "
+              f"{s['inversion_elapsed_s']:.1f} s, {s['growth_model']} fit "
+              f"{s['inversion_status']}, start {s['start_profile']}, E_A {s['E_A']:.4f}, "
+              f"{s['iterations']} iterations, {s['forward_solves']} forward solves")
     load = os.getloadavg()[0]
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"load {load:.1f}, python {platform.python_version()}")
