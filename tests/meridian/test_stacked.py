@@ -87,12 +87,17 @@ def test_stacked_slices_of_a_forward_shape_give_back_its_force(tmp_path):
                          coat_along="area", force_direction="normal")
     s = run.summary()
     assert s["forces_status"] == "converged", s.get("profile_fit_message")
+    # summary.json says how the file was read, and why
+    (reading,) = s["slices_read_as"]
+    assert reading.startswith(f"{path}: stacked slices: 9 open contours in 9 parallel slices")
     assert s["depth_nm"] == pytest.approx(-z[0], rel=0.02)  # to the traced far field
     assert s["F_axial_res_pN"] == pytest.approx(sol.F_axial_pN, rel=0.05)
     # the same file through the axis: each slice a cut through it, shallower off the axis
     through = required_force(COATED, profiles=[path], voxel_nm=VOXEL_NM, wall="none",
                              coat="full", coat_along="area", slices="through-axis")
     assert through.summary()["depth_nm"] < s["depth_nm"]
+    assert through.summary()["slices_read_as"] == [
+        f"{path}: cuts through the axis: asked for (slices='through-axis')"]
 
 
 def test_slices_choice_and_its_errors(tmp_path):
@@ -118,7 +123,9 @@ def test_slices_choice_and_its_errors(tmp_path):
         resolve_slices([one], VOXEL_NM, "through-axis", slice_nm=2.0)
     # TomoAugust traces closed rings at 6 heights: not stacked slices, whatever is asked
     rings = SHARED_DATA / "Membrane_TomoAugust_27_earlyCME.txt"
-    assert resolve_slices([rings], 1.0) == [rings]
+    readings: list[str] = []
+    assert resolve_slices([rings], 1.0, readings=readings) == [rings]
+    assert readings == [f"{rings}: cuts through the axis: no open contour (closed rings)"]
     with pytest.raises(ProfileError, match="6 closed ring"):
         resolve_slices([rings], 1.0, "stacked")
 
@@ -148,6 +155,7 @@ def test_tomo14_is_not_a_surface_of_revolution_whichever_way_its_slices_are_read
     assert s["forces_status"] == "stopped" and s["profile_fit_message"]
     assert s["asymmetry_nm"] > 3 * s["scatter_nm"]
     assert s["asymmetry_nm"] == pytest.approx(axis.asymmetry_nm, rel=1e-9)
+    assert s["slices_read_as"] == [f"{tomo14}: stacked slices: asked for (slices='stacked')"]
 
 
 @pytest.mark.slow

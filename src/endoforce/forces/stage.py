@@ -58,7 +58,8 @@ class ForcesResult:
     ``spring`` is the spring-bed balance on the same graph, for the forces figure (None unless
     asked for with the continuum wall). ``sides``: when one meridian does not describe the
     site (its fit ``stopped``), the balance of each side alone ("left", "right"), whose forces
-    summary.json gives as a range.
+    summary.json gives as a range. ``slice_readings``: how each IMOD tracing was read
+    (stacked slices or cuts through the axis) and why (docs/model.md §12.1).
     """
 
     balance: ForceBalance
@@ -72,6 +73,7 @@ class ForcesResult:
     spring: ForceBalance | None = None
     elapsed_s: float = 0.0
     sides: dict[str, ForceBalance] = field(default_factory=dict)
+    slice_readings: tuple[str, ...] = ()
 
     @property
     def is_graph(self) -> bool:
@@ -97,6 +99,8 @@ class ForcesResult:
                    f_M_from=self.fm_from)
         if self.profile_files:
             out.update(profiles=list(self.profile_files), selection=self.selection or "all")
+        if self.slice_readings:
+            out["slices_read_as"] = list(self.slice_readings)
         if self.mean_profile is not None:
             mean = self.mean_profile
             out.update(profile_fit="gaussian", halves_used=len(mean.halves),
@@ -196,6 +200,7 @@ def required_force(params: Params | None = None, *,
                  coat_along=coat_along, membrane_form=membrane_form,
                  include_membrane=include_membrane, wall_options=wall_options)
     files = tuple(str(p) for p in profiles or ())
+    readings: list[str] = []  # how each IMOD tracing is read (resolve_slices)
     with naming(files):  # errors about traced files name them
         graph = None
         if profiles:
@@ -203,7 +208,7 @@ def required_force(params: Params | None = None, *,
             from endoforce.forces.meridian.stacked import resolve_slices
 
             profiles = resolve_slices(profiles, voxel_nm, "through-axis" if profile_fit ==
-                                      "gaussian" else slices, slice_nm, progress)
+                                      "gaussian" else slices, slice_nm, progress, readings)
             graph = graph_profiles(profiles, voxel_nm, selection, profile_fit)
         if profiles and graph is None:
             balance, fit, band, sides = _meridian_forces(params, profiles, selection, voxel_nm,
@@ -211,7 +216,8 @@ def required_force(params: Params | None = None, *,
                                                          band_method)
             return ForcesResult(balance=balance, meridian_fit=fit, bands=band,
                                 profile_files=files, selection=selection, fm_from="spline",
-                                elapsed_s=time.perf_counter() - t0, sides=sides)
+                                elapsed_s=time.perf_counter() - t0, sides=sides,
+                                slice_readings=tuple(readings))
         pset, mean = graph or (None, None)
         if bands and band_method == "parametric":
             raise ValueError("band_method 'parametric' re-traces the spline meridian: these "
@@ -254,7 +260,8 @@ def required_force(params: Params | None = None, *,
             band = bootstrap_bands(len(pset.halves), draw, bands, seed)
     return ForcesResult(balance=balance, mean_profile=mean, bands=band, profile_files=files,
                         selection=selection, fm_from=fm_from, poly_fit_max_nm=poly_fit_max_nm,
-                        spring=spring, elapsed_s=time.perf_counter() - t0)
+                        spring=spring, elapsed_s=time.perf_counter() - t0,
+                        slice_readings=tuple(readings))
 
 
 def _coat_progress(balance: ForceBalance, progress: Progress) -> None:

@@ -200,11 +200,13 @@ def _contour_scatter(c: np.ndarray) -> float:
 
 
 def resolve_slices(sources: Any, voxel_nm: float | None, slices: str = "auto",
-                   slice_nm: float | None = None, progress: Progress = quiet) -> list[Any]:
+                   slice_nm: float | None = None, progress: Progress = quiet,
+                   readings: list[str] | None = None) -> list[Any]:
     """``sources`` with each IMOD tracing file replaced by its :class:`StackedSlices` where
     ``slices`` is "stacked", or "auto" and :func:`choose_slices` says so; everything else as
     given (``slice_nm`` needs an IMOD tracing read as stacked slices). ``progress`` hears
-    which way each IMOD tracing is read, and why."""
+    which way each IMOD tracing is read, and why; so does ``readings``, when given (one line
+    per IMOD tracing, appended)."""
     if slices not in SLICE_MODES:
         raise ValueError(f"slices={slices!r} is not one of {', '.join(SLICE_MODES)}")
     items = list(sources) if isinstance(sources, (list, tuple)) else [sources]
@@ -212,7 +214,10 @@ def resolve_slices(sources: Any, voxel_nm: float | None, slices: str = "auto",
     for item in items:
         imod = isinstance(item, (str, Path)) and Path(item).suffix.lower() in (
             *MODEL2POINT_SUFFIXES, ".mod")
+        note = readings.append if readings is not None else (lambda _line: None)
         if not imod or slices == "through-axis":
+            if imod:
+                note(f"{item}: cuts through the axis: asked for (slices='through-axis')")
             out.append(item)
             continue
         try:
@@ -220,11 +225,14 @@ def resolve_slices(sources: Any, voxel_nm: float | None, slices: str = "auto",
         except ProfileError:
             if slices == "stacked":
                 raise
+            note(f"{item}: cuts through the axis: no open contour (closed rings)")
             out.append(item)  # no open contour: the rings of the through-axis reader
             continue
         stacked, why, axis = (True, "asked for (slices='stacked')", None) \
             if slices == "stacked" else choose_slices(stack)
-        progress(f"{item}: {'stacked slices' if stacked else 'cuts through the axis'}: {why}")
+        line = f"{item}: {'stacked slices' if stacked else 'cuts through the axis'}: {why}"
+        progress(line)
+        note(line)
         out.append(StackedSlices(stack.source, stack.names, stack.contours, slice_nm,
                                  stack.skipped, why, axis) if stacked else item)
     if slice_nm is not None and not any(isinstance(s, StackedSlices) for s in out):
