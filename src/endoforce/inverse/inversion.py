@@ -209,22 +209,29 @@ def _fit_gauss_newton(p: _Problem) -> InversionResult:
                      unreachable=run.unreachable)
 
 
-def _grown_start(p: _Problem) -> tuple[np.ndarray, GrowthResult, str | None]:
-    """The start profile grown towards the required peak pull: (coefficients, state, why the
-    growth stopped short or None)."""
-    o, model = p.options, p.model
+def _grow_start(p: _Problem, g: np.ndarray | Callable[[np.ndarray], np.ndarray], what: str
+                ) -> tuple[GrowthResult, str | None]:
+    """Grow the start ``g`` towards the required peak pull (no further than ``start_t_max``):
+    (its state, or the last converged one with why the growth stopped short, else None)."""
+    o = p.options
     start_stop = p.stop if p.linear else Stop(t=o.start_t_max,
                                               peak_pull_mpa=p.stop.peak_pull_mpa)
     try:
-        ev0 = model.grow(p.g0, start_stop)
+        return p.model.grow(g, start_stop), None
     except ForwardFailure as exc:
         if exc.last is None:
             raise
-        p.say(f"gauss-newton: the start profile cannot reach the stop target ({exc}); "
+        p.say(f"gauss-newton: {what} cannot reach the stop target ({exc}); "
               f"starting from its last converged state, t = {exc.last.t:.3g}")
-        return (o.start_scale * model.basis.project_nonnegative(p.r_nm, exc.last.q_on_r),
-                exc.last, str(exc))
-    return o.start_scale * model.basis.project_nonnegative(p.r_nm, ev0.q_on_r), ev0, None
+        return exc.last, str(exc)
+
+
+def _grown_start(p: _Problem) -> tuple[np.ndarray, GrowthResult, str | None]:
+    """The start profile grown towards the required peak pull: (coefficients, state, why the
+    growth stopped short or None)."""
+    ev0, failure = _grow_start(p, p.g0, "the start profile")
+    return (p.options.start_scale * p.model.basis.project_nonnegative(p.r_nm, ev0.q_on_r), ev0,
+            failure)
 
 
 def _given_start(p: _Problem) -> tuple[np.ndarray, GrowthResult, str | None]:
@@ -234,17 +241,7 @@ def _given_start(p: _Problem) -> tuple[np.ndarray, GrowthResult, str | None]:
     o, model = p.options, p.model
     c_dir = np.maximum(np.asarray(o.start_coeffs, dtype=float), 0.0)
     c_dir = c_dir / max(float(np.max(c_dir)), 1e-300)
-    start_stop = p.stop if p.linear else Stop(t=o.start_t_max,
-                                              peak_pull_mpa=p.stop.peak_pull_mpa)
-    failure = None
-    try:
-        ev = model.grow(lambda x: model.basis.evaluate(c_dir, x), start_stop)
-    except ForwardFailure as exc:
-        if exc.last is None:
-            raise
-        p.say(f"gauss-newton: the {p.start} start cannot reach the stop target ({exc}); "
-              f"starting from its last converged state, t = {exc.last.t:.3g}")
-        ev, failure = exc.last, str(exc)
+    ev, failure = _grow_start(p, lambda x: model.basis.evaluate(c_dir, x), f"the {p.start} start")
     c0 = o.start_scale * ev.t * c_dir
     return c0, model.solve_coeffs(c0, ev), failure
 
