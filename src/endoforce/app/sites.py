@@ -174,7 +174,7 @@ def site_flag(run: ForcesResult) -> str:
     fit = run.meridian_fit
     if fit is not None:
         flags += quality_flags(fit.asymmetry_nm, fit.scatter_nm, fit.rms_residual_nm,
-                               fit.tip_dip_nm, float(min(fit.meridian.r_nm[1:])))
+                               fit.tip_dip_nm, fit.meridian.min_radius_beyond_pole_nm)
     fitted = fit if fit is not None else run.mean_profile
     if fitted is not None and fitted.status != Status.CONVERGED and not flags:
         flags.append("fit stopped")  # no quality problem: the fit's iterations ran out

@@ -210,6 +210,12 @@ class Meridian:
             return None
         return neck
 
+    @property
+    def min_radius_beyond_pole_nm(self) -> float:
+        """Smallest r past the pole (the grid's first point), nm: <= 0 when the curve reaches
+        or crosses the axis, which no surface of revolution does."""
+        return float(np.min(self.r_nm[1:]))
+
     def is_graph(self) -> bool:
         """True when r increases along the whole meridian (psi < 90 degrees): a graph w(r)."""
         return bool(np.all(np.cos(self.psi[1:]) > 0.0))

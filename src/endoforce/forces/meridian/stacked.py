@@ -211,10 +211,10 @@ def resolve_slices(sources: Any, voxel_nm: float | None, slices: str = "auto",
         raise ValueError(f"slices={slices!r} is not one of {', '.join(SLICE_MODES)}")
     items = list(sources) if isinstance(sources, (list, tuple)) else [sources]
     out = []
+    note = readings.append if readings is not None else (lambda _line: None)
     for item in items:
         imod = isinstance(item, (str, Path)) and Path(item).suffix.lower() in (
             *MODEL2POINT_SUFFIXES, ".mod")
-        note = readings.append if readings is not None else (lambda _line: None)
         if not imod or slices == "through-axis":
             if imod:
                 note(f"{item}: cuts through the axis: asked for (slices='through-axis')")
