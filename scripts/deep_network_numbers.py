@@ -54,7 +54,8 @@ def forward_sites() -> list[dict[str, Any]]:
         # beyond the contact line the membrane lies flat on the wall, which takes any push:
         # the face continues there, the fit compares up to the contact line only
         sites.append({"label": f"forward, {m.depth_nm:.0f} nm", "params": p,
-                      "depth": m.depth_nm, "s": np.r_[m.s_nm, m.s_nm[-1] + ext],
+                      "depth": m.depth_nm, "neck": m.neck_radius_nm,
+                      "s": np.r_[m.s_nm, m.s_nm[-1] + ext],
                       "r": np.r_[m.r_nm, m.r_nm[-1] + ext],
                       "z": np.r_[m.z_nm, np.full(ext.size, m.z_nm[-1])],
                       "psi": np.r_[m.psi, np.zeros(ext.size)], "f": np.r_[f, np.zeros(ext.size)],
@@ -70,6 +71,7 @@ def tomo14_site() -> dict[str, Any]:
     run = required_force(p, profiles=[TOMO14], voxel_nm=1.0, wall="none", profile_fit="spline")
     m = run.balance.meridian
     return {"label": "Tomo14 (mammalian preset)", "params": p, "depth": m.depth_nm,
+            "neck": m.neck_radius_nm,
             "s": m.s_nm, "r": m.r_nm, "z": m.z_nm, "psi": m.psi,
             "f": run.balance.state.f_A_n_mpa, "s_max": None}
 
@@ -89,8 +91,7 @@ def fit(site: dict[str, Any]) -> dict[str, Any]:
                       options=DeepOptions(face="bonded"))
     s_grid = face.arc_length_at_area_radius(res.r_nm)
     row = {"label": site["label"], "depth": site["depth"], "face": face.length_nm,
-           "neck": neck_radius_nm(np.asarray(site["r"]), np.asarray(site["s"]),
-                                  site["s_max"] or face.length_nm), "start": res.start,
+           "neck": site["neck"], "start": res.start,
            "iterations": res.iterations,
            "compared": float(s_grid[-1]), "E_A": res.E_A, "status": str(res.status),
            "t": res.t, "subunits": res.budget.added_subunits,
@@ -114,14 +115,6 @@ def fit(site: dict[str, Any]) -> dict[str, Any]:
     print(f"{row['label']}: E_A {row['E_A']:.3f}, {row['seconds']:.0f} s, slip gap "
           f"{row.get('slip_gap')}")
     return row
-
-
-def neck_radius_nm(r_nm: np.ndarray, s_nm: np.ndarray, s_max_nm: float) -> float | None:
-    """The narrowest radius past the first bulge of r(s) up to ``s_max_nm``, None without one
-    (r growing all the way: a pit with no neck)."""
-    r = r_nm[s_nm <= s_max_nm]
-    peaks = np.nonzero((r[1:-1] > r[:-2]) & (r[1:-1] >= r[2:]))[0]
-    return None if peaks.size == 0 else float(r[peaks[0] + 1:].min())
 
 
 def starts(site: dict[str, Any]) -> str:
