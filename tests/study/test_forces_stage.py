@@ -56,6 +56,8 @@ def test_a_study_over_tomo14_returns_what_endoforce_forces_returns(tmp_path):
     assert got.exit_code == 0, got.output
     from_cli = numbers(json.loads((cli / "summary.json").read_text()))
     study = numbers(record["outputs"])
+    # the stage's status as a number: the meridian fit of this site stops (below)
+    assert study.pop("forces_converged") == 0.0
     assert set(study) == set(direct) == set(from_cli)
     for key in direct:
         assert study[key] == pytest.approx(direct[key], rel=1e-12, abs=0.0), key
@@ -300,7 +302,7 @@ def test_invert_on_a_membrane_that_is_not_a_graph_is_the_deep_fit(tmp_path):
     from endoforce.app.deep_run import deep_inversion
 
     outputs = ["F_A_pN", "E_A", "max_strain", "growth_added_subunits", "invert_converged",
-               "hole_radius_nm"]
+               "forces_converged", "hole_radius_nm"]
     spec = dict(tomo14_study(run=["forces", "invert"], outputs=outputs),
                 forces={"profile_fit": "spline"})
     res = run_study(spec, tmp_path / "out", scheduler="synchronous", progress=False)
@@ -312,6 +314,8 @@ def test_invert_on_a_membrane_that_is_not_a_graph_is_the_deep_fit(tmp_path):
     fit, _ = deep_inversion(run, p)
     assert got["E_A"] == pytest.approx(fit.E_A, rel=1e-9)
     assert got["invert_converged"] == float(str(fit.status) == "converged")
+    # the fit answers the force it is given; the point says the forces stage stopped
+    assert got["forces_converged"] == float(str(run.status) == "converged") == 0.0
     assert got["growth_added_subunits"] == pytest.approx(fit.budget.added_subunits, rel=1e-9)
     assert "hole_radius_nm" not in got  # the flat fit's descriptor means nothing along a pit
 

@@ -95,9 +95,10 @@ def test_outputs_table_is_derived_from_the_stage_declarations():
     numbers = {k for d in (graph, deep) for k, v in d.items()
                if isinstance(v, (int, float)) and not isinstance(v, bool)}
     declared = {name for name, _ in forces.outputs}
-    # (the rigid wall's keys: of a membrane on the rigid wall, tests/study/test_rigid_wall_study)
+    # (the rigid wall's keys: of a membrane on the rigid wall, tests/study/test_rigid_wall_study;
+    # forces_converged: the study's number of the summary's text forces_status)
     assert declared - numbers == {"neck_radius_nm", "wall_contact_radius_nm", "wall_force_pN",
-                                  "wall_max_pull_mpa"}
+                                  "wall_max_pull_mpa", "forces_converged"}
     assert {k for k in numbers - declared if not k.endswith("_elapsed_s")} == set()
 
 

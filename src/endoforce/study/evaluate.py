@@ -31,15 +31,17 @@ def evaluate_point(point: StudyPoint) -> dict[str, Any]:
     """Run one study point; returns {"outputs": {name: number}, "curves": {name: list}}.
 
     The outputs are the numbers of the forces summary.json (``ForcesResult.summary()``, the same
-    as ``endoforce forces`` writes). Curves are stored for every point on a CURVE_STEP_NM grid
-    (small point files), so that the paper's curve figures can be overlaid per point
-    (docs/studies.md): on a graph f_A(r) and f_W + P0, the fitted g(r) when the inversion runs,
-    and for bootstrap samples the linear-growth-theory profile g_lgt(r) (docs/model.md §8,
-    cheap); on the any-depth balance (a membrane that folds back, docs/model.md §12) the
-    meridian r(s), z(s) and f_A . e_z, f_A . n along the arc length s instead.
+    as ``endoforce forces`` writes), and its status as ``forces_converged`` (1 or 0). Curves are
+    stored for every point on a CURVE_STEP_NM grid (small point files), so that the paper's
+    curve figures can be overlaid per point (docs/studies.md): on a graph f_A(r) and f_W + P0,
+    the fitted g(r) when the inversion runs, and for bootstrap samples the linear-growth-theory
+    profile g_lgt(r) (docs/model.md §8, cheap); on the any-depth balance (a membrane that folds
+    back, docs/model.md §12) the meridian r(s), z(s) and f_A . e_z, f_A . n along the arc length
+    s instead.
     """
     run = run_forces(point)
     outputs = _numbers(run.summary())
+    outputs["forces_converged"] = float(str(run.status) == "converged")
     if not run.is_graph:
         if any(s in point.run for s in GRAPH_STAGES):
             raise ValueError(f"{_site(point)}: the stages {', '.join(GRAPH_STAGES)} need the "

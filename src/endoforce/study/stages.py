@@ -165,7 +165,8 @@ def _check_invert(table: dict[str, Any], where: str) -> None:
 #: (``ForcesResult.summary()``) but the timings and the bands. An output a point's membrane
 #: does not define (A_nm and beta_per_nm2 on the spline meridian, the spline's fit numbers on
 #: a Gaussian graph, the wall's without a wall, neck_radius_nm without a neck) is missing:
-#: empty in results.csv.
+#: empty in results.csv. ``forces_converged`` is 1 when the stage's status (``forces_status``
+#: of summary.json: the balance and the meridian's fit) is converged, else 0.
 FORCES = Stage("forces", (
     ("F_A_pN", "pN"), ("R_W_nm", "nm"), ("net_force_residual", "1"), ("delta_nm", "nm"),
     ("peak_pull_mpa", "MPa"), ("beta_per_nm2", "1/nm^2"), ("A_nm", "nm"),
@@ -175,7 +176,7 @@ FORCES = Stage("forces", (
     ("asymmetry_nm", "nm"), ("scatter_nm", "nm"), ("tip_dip_nm", "nm"),
     ("profile_fit_smoothing_nm2", "nm^2"), ("profile_s_end_nm", "nm"), ("coat_slope", "1"),
     ("flat_coat_axial_pN", "pN"), ("wall_contact_radius_nm", "nm"), ("wall_force_pN", "pN"),
-    ("wall_max_pull_mpa", "MPa"),
+    ("wall_max_pull_mpa", "MPa"), ("forces_converged", "1"),
 ), _check_forces)
 #: One forward growth simulation from the paper's tanh profile (docs/model.md §7).
 GROWTH = Stage("growth", (
