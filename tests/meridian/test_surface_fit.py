@@ -11,8 +11,10 @@ from typer.testing import CliRunner
 from endoforce.app.cli import app
 from endoforce.app.surface_files import write_mesh
 from endoforce.forces.coat import Coat
+from endoforce.forces.meridian.axis import SCATTER_FLOOR_NM
 from endoforce.forces.meridian.ingest import load_meridians
 from endoforce.forces.meridian.quality import QUALITY_FACTOR
+from endoforce.forces.meridian.surface_fit import surface_scatter_nm
 from endoforce.forces.stage import required_force
 from endoforce.forces.surface_synthetic import (
     SitePose,
@@ -30,10 +32,35 @@ POSE = SitePose.tilted((12.5, -7.0, 31.0), 25.0, 40.0)
 R, Z = u_pit_meridian(depth_nm=100.0, radius_nm=20.0, shoulder_nm=20.0, far_nm=150.0)
 
 
-def _mesh(r=R, z=Z, pose=POSE, n_phi=64, squash=1.0):
+def _mesh(r=R, z=Z, pose=POSE, n_phi=64, squash=1.0, noise_nm=0.0):
     mesh = revolved_mesh(r, z, n_phi=n_phi, pose=None)
     pts = mesh.points_nm * np.array([squash, 1.0, 1.0])  # squash != 1: not axisymmetric
+    pts = pts + np.random.default_rng(1).normal(0.0, noise_nm, pts.shape)
     return mesh_points(pose.to_world(pts), [mesh.triangles])
+
+
+def test_the_surface_scatter_is_the_points_own_noise_whatever_the_shape():
+    """The scatter of 3-D points about their own surface (surface_fit.surface_scatter_nm):
+    ~0 on a clean mesh, round or squashed across its axis (it must not grow with the asymmetry
+    it is the yardstick for), the noise on a mesh with Gaussian vertex noise (within 5 %:
+    measured 0.499 and 0.978 nm at 0.5 and 1 nm, the neighbours of a point favour those whose
+    noise brings them near it), the same with every vertex repeated (an STL's), and a mask's
+    voxel centres their uniform spread across the 4 nm sheet, thickness / sqrt(12) = 1.155 nm
+    (within 5 %: measured 1.188, the median's correction is Gaussian's)."""
+    for squash in (1.0, 1.3, 2.0):
+        clean = _mesh(squash=squash)
+        assert surface_scatter_nm(clean.xyz_nm, clean.area_nm2) < 1e-3 * SCATTER_FLOOR_NM
+    for noise in (0.5, 1.0):
+        noisy = _mesh(noise_nm=noise)
+        assert surface_scatter_nm(noisy.xyz_nm, noisy.area_nm2) == pytest.approx(noise, rel=0.05)
+    twice = np.concatenate([noisy.xyz_nm, noisy.xyz_nm])
+    assert surface_scatter_nm(twice, np.tile(noisy.area_nm2, 2)) == pytest.approx(
+        surface_scatter_nm(noisy.xyz_nm, noisy.area_nm2), rel=1e-6)
+    mask = revolved_mask(R, Z, voxel_nm=2.0, thickness_nm=4.0, pose=POSE)
+    voxels = mask_points(mask.volume_zyx, mask.voxel_nm, mask.origin_nm, points="voxels")
+    assert surface_scatter_nm(voxels.xyz_nm, voxels.area_nm2) == pytest.approx(
+        4.0 / np.sqrt(12.0), rel=0.05)
+    assert np.isnan(surface_scatter_nm(clean.xyz_nm[:10]))
 
 
 def test_a_tilted_meshed_pit_gives_its_meridian_depth_and_axis():
@@ -59,20 +86,28 @@ def test_a_voxelised_mask_of_the_pit_gives_its_depth_within_a_voxel():
     assert mean.asymmetry_nm < 1.0
 
 
-def test_an_elliptic_meshed_pit_reports_its_asymmetry_and_a_strong_one_is_stopped():
-    """An elliptic pit, 20 to 26 nm across (squash 1.3): its sectors a quarter turn apart
-    differ by 1.13 nm rms (measured), reported; that is within 3 times the sectors' scatter
-    (0.50 nm), so the fit is converged (before the spline's warm-start rule it ran out of its
-    steps and was stopped for that alone). At 20 to 40 nm (squash 2.0) the fit does not
-    converge and is stopped. Known gap: on meshes the sectors' scatter grows with the
-    ellipticity (1.77 nm at 2.0), so the asymmetry test itself does not fire."""
-    mild = load_meridians([_mesh(squash=1.3)]).mean()
-    assert mild.asymmetry_nm > 1.0
-    assert str(mild.status) == ("stopped" if mild.asymmetry_nm > QUALITY_FACTOR * max(
-        mild.scatter_nm, 0.5) else "converged"), mild.message
+def test_a_strongly_elliptic_meshed_pit_is_stopped_for_its_asymmetry():
+    """An elliptic pit, 20 to 40 nm across (squash 2.0): its sectors differ by 2.4 nm rms
+    (measured), beyond 3 times its scatter, which is the mesh's own (~0, taken as the 0.5 nm
+    floor) and not the spread of a 45-degree sector across the radii of an ellipse (1.77 nm,
+    which hid the asymmetry before): stopped, and the message says it is the asymmetry."""
     strong = load_meridians([_mesh(squash=2.0)]).mean()
-    assert str(strong.status) == "stopped" and strong.message
-    assert strong.asymmetry_nm > mild.asymmetry_nm
+    assert strong.scatter_nm < SCATTER_FLOOR_NM
+    assert strong.asymmetry_nm > QUALITY_FACTOR * SCATTER_FLOOR_NM
+    assert str(strong.status) == "stopped"
+    assert "the two sides differ by" in strong.message, strong.message
+
+
+@pytest.mark.xfail(strict=True, reason="known gap: the asymmetry is the rms over the whole "
+                   "surface, so the flat far field and the opposite sectors (which an ellipse "
+                   "matches) dilute it to 1.13 nm, under 3 times the 0.5 nm floor; over the "
+                   "invagination the sectors a quarter turn apart differ by 3.1 nm rms")
+def test_a_mildly_elliptic_meshed_pit_is_stopped_for_its_asymmetry():
+    """20 to 26 nm across (squash 1.3): its radii differ by 6 nm, far beyond what a tomogram
+    resolves, so one axisymmetric meridian does not describe it."""
+    mild = load_meridians([_mesh(squash=1.3)]).mean()
+    assert mild.scatter_nm < SCATTER_FLOOR_NM and mild.asymmetry_nm > 1.0
+    assert str(mild.status) == "stopped" and "the two sides differ by" in mild.message
 
 
 def test_a_meshed_forward_shape_with_a_neck_gives_back_its_force(tmp_path):

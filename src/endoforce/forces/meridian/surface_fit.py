@@ -13,8 +13,14 @@ N_SECTORS` azimuthal sectors, each of which becomes one half for the fit of
    arc length (a U-shaped tube or a neck is followed along the membrane, not across it).
 2. **One half per sector**: its points in order of that arc length, averaged over
    :data:`BIN_NM` of it (a thick mask's sheet and dense meshes become one ordered curve).
-3. **Quality**: the axis fit's asymmetry (opposite sectors' rms distance), and the points'
-   scatter about their sector's curve, for :func:`~endoforce.forces.meridian.ingest.quality`.
+3. **Quality**: the axis fit's asymmetry (opposite sectors' rms distance), and the points' own
+   scatter about the surface (:func:`surface_scatter_nm`), for
+   :func:`~endoforce.forces.meridian.ingest.quality`.
+
+The scatter is measured about the surface itself, not about a sector's curve: a 45-degree
+sector of a pit squashed across its axis spans different radii at one height, so a sector's
+spread about its curve grows with the asymmetry it is the yardstick for, and the asymmetry test
+could not fire on the asymmetry it should catch (the numbers are in docs/surfaces.md).
 """
 
 from __future__ import annotations
@@ -25,8 +31,9 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
+from scipy.stats import chi2
 
-from endoforce.forces.meridian.axis import N_SECTORS, SiteAxis, _side_distances, fit_site_axis
+from endoforce.forces.meridian.axis import N_SECTORS, SiteAxis, fit_site_axis
 from endoforce.forces.meridian.halves import MeridianHalf
 from endoforce.forces.tracings import ProfileError
 
@@ -38,13 +45,25 @@ LINK_BINS = 1.6
 POLE_RADIUS_NM = 6.0
 #: Fraction of a half's outer points whose mean height is its far-field level.
 FAR_FRACTION = 0.15
+#: Points of each local surface patch of :func:`surface_scatter_nm`: enough that a patch is
+#: two-dimensional on a mesh coarse across its meridians and wide against the noise (a patch
+#: chosen as a point's nearest neighbours favours the neighbours whose noise brings them near
+#: it, docs/surfaces.md), few enough that a quadric describes the membrane over it (a 4.5 nm
+#: radius at one point per nm^2).
+SCATTER_NEIGHBOURS = 64
+#: The scatter is the median over at most this many patches (a seeded draw by area).
+MAX_SCATTER_POINTS = 2000
+#: Terms of a patch's quadric whose singular value is below this fraction of the largest are
+#: dropped, and not counted as fitted (points on one ring or one line of a mesh).
+QUADRIC_RCOND = 1e-2
 
 
 def sector_halves(xyz_nm: np.ndarray, source: str, axis: SiteAxis | None = None, *,
                   area_nm2: np.ndarray | None = None
                   ) -> tuple[list[MeridianHalf], SiteAxis, float]:
-    """The halves of 3-D points of one site (module docstring), its axis and the points'
-    scatter about their sectors' curves (nm); ``area_nm2`` weighs the points of the axis fit.
+    """The halves of 3-D points of one site (module docstring), its axis and the points' own
+    scatter about the surface (:func:`surface_scatter_nm`, nm); ``area_nm2`` weighs the points
+    of the axis fit and of the scatter.
 
     Raises
     ------
@@ -56,7 +75,7 @@ def sector_halves(xyz_nm: np.ndarray, source: str, axis: SiteAxis | None = None,
     rho, zeta, phi = axis.coordinates(p)
     sector = axis.sectors(phi)
     s0 = arc_length_guess(rho, zeta)
-    halves, scatter = [], []
+    halves = []
     for k in range(N_SECTORS):
         ok = (sector == k) & np.isfinite(s0)
         if ok.sum() < 5:
@@ -65,15 +84,56 @@ def sector_halves(xyz_nm: np.ndarray, source: str, axis: SiteAxis | None = None,
         b = np.floor(s / BIN_NM).astype(int)
         _, inv, counts = np.unique(b, return_inverse=True, return_counts=True)
         rb, zb, sb = (np.bincount(inv, v) / counts for v in (r, z, s))
-        curve = np.column_stack([rb, zb])
-        d = _side_distances(np.column_stack([r, z]), curve, polyline=True)
-        scatter.append(float(np.sqrt(np.mean(d * d))) if d.size else np.nan)
         far = max(1, int(FAR_FRACTION * len(zb)))
         side = "left" if k < N_SECTORS // 2 else "right"
         halves.append(MeridianHalf(f"{source}:sector{k}", side, rb, zb, sb,
                                    float(np.mean(zb[-far:]) - zb[0])))
-    sc = float(np.nanmedian(scatter)) if np.isfinite(scatter).any() else float("nan")
-    return halves, axis, sc
+    return halves, axis, surface_scatter_nm(p, area_nm2)
+
+
+def surface_scatter_nm(xyz_nm: np.ndarray, area_nm2: np.ndarray | None = None, *,
+                       seed: int = 0) -> float:
+    """The points' own scatter about the surface they sample, nm, whatever its shape
+    (docs/model.md §12.1 "3-D inputs").
+
+    At each of a seeded draw of at most :data:`MAX_SCATTER_POINTS` points (in proportion to
+    ``area_nm2``, so that each part of the membrane counts by its area), its
+    :data:`SCATTER_NEIGHBOURS` = k nearest points in space (exact duplicates merged: an STL
+    repeats each vertex in every triangle) are put in the frame of their principal axes (u, v
+    along the patch, w across it) and the quadric w = a + b u + c v + d u^2 + e u v + f v^2
+    fitted by least squares. For independent noise sigma across the surface, the residual sum
+    of squares is sigma^2 chi^2 with k - p degrees of freedom (p the quadric's terms kept,
+    :data:`QUADRIC_RCOND`): that is the finite-sample correction, sigma^2 = RSS / median of
+    chi^2_(k-p) at each patch, and the scatter is the square root of the median over patches
+    (robust to patches across a fold or an edge). The membrane's shape enters only through
+    the terms a quadric misses (its curvature's change over a patch), so a clean surface of any
+    shape, round or not, gives ~0, a mesh with Gaussian vertex noise sigma about sigma, and a
+    mask's voxel centres (``points="voxels"``) their spread across the sheet, thickness /
+    sqrt(12). NaN when there are fewer than k distinct points.
+    """
+    p, inv = np.unique(np.asarray(xyz_nm, float), axis=0, return_inverse=True)
+    k = SCATTER_NEIGHBOURS
+    if len(p) < k:
+        return float("nan")
+    rng = np.random.default_rng(seed)
+    prob = None
+    if area_nm2 is not None:
+        w = np.bincount(inv.ravel(), np.clip(np.asarray(area_nm2, float), 0.0, None), len(p))
+        prob = w / w.sum() if w.sum() > 0 and np.count_nonzero(w) >= MAX_SCATTER_POINTS \
+            else None
+    at = rng.choice(len(p), min(len(p), MAX_SCATTER_POINTS), replace=False, p=prob)
+    _, nb = cKDTree(p).query(p[at], k=k)
+    q = p[nb] - p[nb].mean(axis=1, keepdims=True)
+    _, _, vt = np.linalg.svd(q, full_matrices=False)
+    u, v, w = np.moveaxis(np.einsum("nkj,nij->nki", q, vt), -1, 0)
+    size = np.sqrt(np.mean(u * u + v * v, axis=1, keepdims=True))
+    u, v = u / size, v / size
+    design = np.stack([np.ones_like(u), u, v, u * u, u * v, v * v], axis=-1)
+    basis, sing, _ = np.linalg.svd(design, full_matrices=False)
+    rank = np.sum(sing > QUADRIC_RCOND * sing[:, :1], axis=1)
+    fitted = np.einsum("nki,nk->ni", basis, w) * (np.arange(design.shape[-1]) < rank[:, None])
+    rss = np.maximum(np.einsum("nk,nk->n", w, w) - np.einsum("ni,ni->n", fitted, fitted), 0.0)
+    return float(np.sqrt(np.median(rss / chi2.ppf(0.5, k - rank))))
 
 
 def arc_length_guess(rho: np.ndarray, zeta: np.ndarray) -> np.ndarray:
