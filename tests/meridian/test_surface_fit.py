@@ -80,7 +80,8 @@ def test_a_tilted_meshed_pit_gives_its_meridian_depth_and_axis():
 def test_a_voxelised_mask_of_the_pit_gives_its_depth_within_a_voxel():
     mask = revolved_mask(R, Z, voxel_nm=2.0, thickness_nm=4.0, pose=POSE)
     mean = load_meridians([mask_points(mask.volume_zyx, mask.voxel_nm, mask.origin_nm)]).mean()
-    # measured: depth 99.82 nm, rms 0.04 nm, asymmetry 0.15 nm, scatter 0.14 nm (2 nm voxels)
+    # measured: depth 99.83 nm, rms 0.04 nm, asymmetry 0.20 nm, scatter 0.04 nm (2 nm voxels;
+    # the scatter about the surface: the ridge points' sub-voxel scatter)
     assert str(mean.status) == "converged", mean.message
     assert mean.meridian.depth_nm == pytest.approx(100.0, abs=1.0)
     assert mean.asymmetry_nm < 1.0
@@ -100,8 +101,9 @@ def test_a_strongly_elliptic_meshed_pit_is_stopped_for_its_asymmetry():
 
 @pytest.mark.xfail(strict=True, reason="known gap: the asymmetry is the rms over the whole "
                    "surface, so the flat far field and the opposite sectors (which an ellipse "
-                   "matches) dilute it to 1.13 nm, under 3 times the 0.5 nm floor; over the "
-                   "invagination the sectors a quarter turn apart differ by 3.1 nm rms")
+                   "matches) dilute it to 1.13 nm (measured), under 3 times the 0.5 nm floor, "
+                   "while over the invagination the sectors a quarter turn apart differ by "
+                   "more (docs/surfaces.md)")
 def test_a_mildly_elliptic_meshed_pit_is_stopped_for_its_asymmetry():
     """20 to 26 nm across (squash 1.3): its radii differ by 6 nm, far beyond what a tomogram
     resolves, so one axisymmetric meridian does not describe it."""

@@ -1,0 +1,129 @@
+"""Regenerate the numbers docs/surfaces.md quotes on the scatter of 3-D inputs (docs/model.md
+§12.1 "3-D inputs"), from the code, never typed by hand.
+
+docs/surfaces.md holds a generated block between ``<!-- numbers:NAME -->`` and
+``<!-- /numbers:NAME -->``:
+
+``scatter``
+    the default U-shaped pit (depth 100 nm, radius 20 nm, far field to 150 nm), tilted by 25°,
+    meshed (64 azimuths) round, squashed across its axis (20 x 26 and 20 x 40 nm), with
+    Gaussian vertex noise, and voxelised (2 nm voxels, a 4 nm sheet) as its mid-surface and as
+    its voxel centres; for each: the spread of each 45° sector's points about that sector's
+    curve (the scatter before, which grows with the ellipticity), the points' own scatter about
+    the surface (``surface_fit.surface_scatter_nm``, what the quality check takes), the
+    asymmetry, the status and the quality flags of the fit; and the sectors a quarter turn
+    apart compared over the invagination alone (the gap of the asymmetry on a mild ellipse).
+
+Usage::
+
+    .venv/bin/python scripts/surfaces_numbers.py            # rewrite the block
+    .venv/bin/python scripts/surfaces_numbers.py --check    # exit 1 if the page is stale
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+PAGE = REPO / "docs" / "surfaces.md"
+#: The invagination, for the diagnostic of the asymmetry: points this far below the far field.
+BELOW_FAR_NM = 5.0
+
+
+def _inputs() -> list[tuple[str, Any]]:
+    from endoforce.forces.surface_synthetic import (
+        SitePose,
+        revolved_mask,
+        revolved_mesh,
+        u_pit_meridian,
+    )
+    from endoforce.forces.surfaces import mask_points, mesh_points
+
+    pose = SitePose.tilted((12.5, -7.0, 31.0), 25.0, 40.0)
+    r, z = u_pit_meridian(depth_nm=100.0, radius_nm=20.0, shoulder_nm=20.0, far_nm=150.0)
+    mesh = revolved_mesh(r, z, n_phi=64, pose=None)
+
+    def meshed(squash: float = 1.0, noise_nm: float = 0.0):
+        pts = mesh.points_nm * np.array([squash, 1.0, 1.0])
+        pts = pts + np.random.default_rng(1).normal(0.0, noise_nm, pts.shape)
+        return mesh_points(pose.to_world(pts), [mesh.triangles])
+
+    mask = revolved_mask(r, z, voxel_nm=2.0, thickness_nm=4.0, pose=pose)
+    return [("mesh, round", meshed()), ("mesh, 20 x 26 nm", meshed(1.3)),
+            ("mesh, 20 x 40 nm", meshed(2.0)),
+            ("mesh, round, 0.5 nm vertex noise", meshed(noise_nm=0.5)),
+            ("mesh, round, 1 nm vertex noise", meshed(noise_nm=1.0)),
+            ("mask, mid-surface", mask_points(mask.volume_zyx, 2.0, mask.origin_nm)),
+            ("mask, voxel centres", mask_points(mask.volume_zyx, 2.0, mask.origin_nm,
+                                                points="voxels"))]
+
+
+def _sector_numbers(points: Any) -> tuple[float, float]:
+    """(the median over sectors of their points' rms distance to their sector's curve, the rms
+    distance of sectors a quarter turn apart over the invagination), nm."""
+    from endoforce.forces.meridian.axis import N_SECTORS, _side_distances
+    from endoforce.forces.meridian.surface_fit import sector_halves
+
+    halves, axis, _ = sector_halves(points.xyz_nm, "site", area_nm2=points.area_nm2)
+    rho, zeta, phi = axis.coordinates(points.xyz_nm)
+    sector = axis.sectors(phi)
+    rz = np.column_stack([rho, zeta])
+    spread = []
+    for h in halves:
+        k = int(h.profile_id.rsplit("sector", 1)[1])
+        d = _side_distances(rz[sector == k], np.column_stack([h.r_nm, h.z_nm]), polyline=True)
+        spread.append(float(np.sqrt(np.mean(d * d))))
+    deep = zeta < -BELOW_FAR_NM
+    quarter = np.concatenate([
+        _side_distances(rz[deep & (sector == a)], rz[deep & (sector == b)])
+        for k in range(N_SECTORS) for a, b in ((k, (k + 2) % N_SECTORS),
+                                               ((k + 2) % N_SECTORS, k))])
+    return float(np.median(spread)), float(np.sqrt(np.mean(quarter**2)))
+
+
+def scatter_rows() -> list[dict[str, Any]]:
+    from endoforce.forces.meridian.ingest import load_meridians
+    from endoforce.forces.meridian.quality import quality_flags
+
+    rows = []
+    for label, points in _inputs():
+        mean = load_meridians([points]).mean()
+        spread, quarter = _sector_numbers(points)
+        flags = quality_flags(mean.asymmetry_nm, mean.scatter_nm, mean.rms_residual_nm,
+                              mean.tip_dip_nm, mean.meridian.min_radius_beyond_pole_nm)
+        rows.append({"input": label, "spread": spread, "scatter": mean.scatter_nm,
+                     "asym": mean.asymmetry_nm, "quarter": quarter, "status": str(mean.status),
+                     "flags": ", ".join(flags) or "ok"})
+    return rows
+
+
+def render_scatter(rows: list[dict[str, Any]]) -> str:
+    lines = ["| input | sectors' spread about their curves nm | scatter about the surface nm | "
+             "asymmetry nm | status | quality flags | quarter turn apart, invagination only "
+             "nm |", "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['input']} | {r['spread']:.2f} | {r['scatter']:.3f} | "
+                     f"{r['asym']:.2f} | {r['status']} | {r['flags']} | {r['quarter']:.2f} |")
+    return "\n".join(lines)
+
+
+def blocks() -> dict[str, str]:
+    """Every generated block of the page."""
+    return {"scatter": render_scatter(scatter_rows())}
+
+
+def main(argv: list[str] | None = None) -> int:
+    from endoforce.app.docnumbers import update_page
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--check", action="store_true", help="exit 1 if the page is stale")
+    args = ap.parse_args(argv)
+    return update_page(PAGE, blocks(), check=args.check, label="docs/surfaces.md")
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
