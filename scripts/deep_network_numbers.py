@@ -7,8 +7,9 @@ of any depth, docs/model.md §12.9), from the code, never typed by hand.
     normal pull over 2000 nm^2) and on the shipped Tomo14 tracing (the wall-free mammalian
     preset, the forces stage's spline meridian): E_A, growth amount, mass, strain, J_e.
 ``slip``
-    the fitted growth of each forward site solved again with a slipping face: how far the
-    linearised slip condition lets the face leave the membrane (docs/model.md §12.9).
+    the fitted growth of each forward site solved again with a slipping face (the exact slip
+    condition, docs/model.md §12.9): how far the face slides, how far it leaves the membrane
+    (the weak condition's quadrature error), and the fit error of that state.
 
 Usage::
 
@@ -109,8 +110,10 @@ def fit(site: dict[str, Any]) -> dict[str, Any]:
         except GrowthConvergenceError as exc:
             row.update(slip_gap=None, slip_failure=str(exc).split(" (")[0])
         else:
-            gap = np.abs(slip.spatial(state.state.u)["gap_nm"])
-            row.update(slip_gap=float(gap.max()), slip_E_A=fit_error(
+            fs = slip.spatial(state.state.u)
+            row.update(slip_gap=float(np.abs(fs["gap_nm"]).max()),
+                       slip_slide=float(np.abs(fs["s_x_nm"] - fs["s_nm"]).max()),
+                       slip_strain=state.max_strain, slip_E_A=fit_error(
                 res.r_nm, state.f_sim_mpa, res.f_target_mpa, False))
     print(f"{row['label']}: E_A {row['E_A']:.3f}, {row['seconds']:.0f} s, slip gap "
           f"{row.get('slip_gap')}")
@@ -157,12 +160,14 @@ def render_profiles(rows: list[dict[str, Any]]) -> str:
 
 
 def render_slip(rows: list[dict[str, Any]]) -> str:
-    lines = ["| site | largest gap of the slipping face nm | E_A with slip |", "|---|---|---|"]
+    lines = ["| site | largest slide nm | largest gap nm | max strain | E_A with slip |",
+             "|---|---|---|---|---|"]
     for r in rows:
         if r.get("slip_gap") is not None:
-            lines.append(f"| {r['label']} | {r['slip_gap']:.2f} | {r['slip_E_A']:.3f} |")
+            lines.append(f"| {r['label']} | {r['slip_slide']:.1f} | {r['slip_gap']:.0e} | "
+                         f"{r['slip_strain']:.2f} | {r['slip_E_A']:.3f} |")
         elif "slip_failure" in r:
-            lines.append(f"| {r['label']} | no solution: {r['slip_failure']} | — |")
+            lines.append(f"| {r['label']} | no solution: {r['slip_failure']} | — | — | — |")
     return "\n".join(lines)
 
 

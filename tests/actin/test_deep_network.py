@@ -148,3 +148,37 @@ def test_pit_face_is_in_equilibrium_and_its_traction_converges_with_the_mesh():
            for h in (3.0, 2.0)}
     assert err[2.0] < err[3.0]
     assert err[2.0] < 0.03
+
+
+@pytest.mark.parametrize(("face", "linearised_gap_nm"),
+                         [(gaussian_pit(40.0), 1.46), (spherical_pit(30.0), 0.149)],
+                         ids=["gaussian-40", "cup-30"])
+def test_slipping_face_stays_on_a_curved_membrane(face, linearised_gap_nm):
+    """The slip condition is exact (docs/model.md §12.9): tanh growth at t = 2 slides the face
+    by 13-14 nm along a curved membrane, and every face sample stays on it to below 1e-3 nm
+    (measured 1e-4 and 2e-4 nm, the weak condition's quadrature error), where the condition
+    linearised at the reference face (u·n = 0) left it by ``linearised_gap_nm``. The face's
+    tractions, along the membrane normal where each point now is, carry no net axial force
+    (below 1e-9)."""
+    model = DeepGrowthModel(face, P, DeepOptions(face="slip"))
+    res = model.grow(tanh_profile(), Stop(t=2.0))
+    fs = model.spatial(res.state.u)
+    assert np.max(np.abs(fs["s_x_nm"] - fs["s_nm"])) > 10.0  # it does slide
+    assert np.max(np.abs(fs["gap_nm"])) < 1e-3 < 1e-2 * linearised_gap_nm
+    assert abs(res.net_force_rel) < 1e-9
+
+
+def test_slip_tangent_is_the_derivative_of_its_residual():
+    """At a slid state on the 40 nm pit (f_n up to ~1 MPa), the tangent with the curvature
+    term f_n grad^2 g applied to a random direction equals central differences of the residual
+    to 1e-6 of its size (measured 2e-10; 1.5e-4 without the curvature term): Newton on the
+    exact slip condition is quadratic."""
+    model = DeepGrowthModel(gaussian_pit(40.0), P, DeepOptions(face="slip"))
+    res = model.grow(tanh_profile(), Stop(t=2.0))
+    body, w, a = model.body, res.state.u, res.state.q
+    dw = np.random.default_rng(3).standard_normal(body.ndof) * body.free
+    h = 1e-4 / np.max(np.abs(dw))
+    fd = (body.residual(w + h * dw, a) - body.residual(w - h * dw, a)) / (2 * h)
+    exact = body.tangent(w, a) @ dw
+    free = body.free
+    assert np.linalg.norm((exact - fd)[free]) < 1e-6 * np.linalg.norm(exact[free])

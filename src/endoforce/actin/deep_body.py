@@ -9,15 +9,23 @@ n the membrane normal at the footpoint s of the point, d its distance from the f
 (``deep_face.DeepFace.footpoints``); on a flat face G = diag(1, 1, 1 + q exp(-Z^2/Z_p^2)),
 docs/model.md §7's. The face condition is imposed by Lagrange multipliers on the face, which
 *are* the tractions per reference area (positive: the network pushes the membrane out of the
-cell): ``slip`` holds u·n = 0 (multiplier f_n; the tangential traction is 0), ``bonded`` u = 0
-(f_n and the tangential f_t). The stationary point of
+cell): ``bonded`` holds u = 0 (multipliers f_n and the tangential f_t); ``slip`` holds the
+deformed face on the (fixed) membrane, g(X + u) = g(X) with g the signed distance from the
+membrane along its normal (g(X) ~ 0: the mesh's geometric error; multiplier f_n, acting along
+the normal n* at the point's current footpoint; the tangential traction is 0). The stationary
+point of
 
-    L(u, f) = int det(G) W(F G^-1) 2 pi r dA + int (f_n u·n [+ f_t u·t]) 2 pi r ds
+    L(u, f) = int det(G) W(F G^-1) 2 pi r dA + int (f_n (g(X + u) - g(X)) [+ f_t u·t]) 2 pi r ds
 
-is found by Newton on the saddle system (SuperLU). With f_e = M(a, n) f (F_e = F G^-1 is
-linear in F), the stress and tangent are ``material.py``'s closed forms at no growth composed
-with M: P = det G M^T W'(f_e), A = det G M^T W''(f_e) M; the constraint terms are linear and
-assembled once; d residual / d a by central differences of the residual.
+(bonded: g(X + u) - g(X) = u·n) is found by Newton on the saddle system (SuperLU). The slip
+condition is exact on any face, and its tangent carries the curvature term f_n grad^2 g, grad^2
+g = -kappa/(1 - kappa g) t⊗t (kappa the meridional curvature at the footpoint, t the tangent),
+so Newton stays quadratic; g, n* and kappa are evaluated at the face's quadrature points from
+the footpoints of the deformed points (``DeepFace.footpoints``) at every residual. With f_e =
+M(a, n) f (F_e = F G^-1 is linear in F), the stress and tangent are ``material.py``'s closed
+forms at no growth composed with M: P = det G M^T W'(f_e), A = det G M^T W''(f_e) M; the bonded
+constraint is linear and assembled once; d residual / d a by central differences of the
+residual.
 """
 
 from __future__ import annotations
@@ -29,7 +37,7 @@ import ngsolve as ngs
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from ngsolve.comp import IntegrationRuleSpace
+from ngsolve.comp import IntegrationRuleSpace, IntegrationRuleSpaceSurface
 
 from endoforce.actin.deep_face import DeepFace
 from endoforce.actin.deep_mesh import deep_mesh
@@ -113,16 +121,18 @@ class DeepBody:
         hdu = displacement_gradient(trial[0], ngs.x)
         self._internal = ngs.LinearForm(X)
         self._internal += ngs.InnerProduct(P, hv) * self.dx
-        normal = ngs.specialcf.normal(2)
-        ds = ngs.ds(definedon=mesh.Boundaries("membrane"), bonus_intorder=2)
-        coupling = trial[1] * (test[0] * normal) + test[1] * (trial[0] * normal)
         if o.face == "bonded":
+            normal = ngs.specialcf.normal(2)
+            ds = ngs.ds(definedon=mesh.Boundaries("membrane"), bonus_intorder=2)
             t_vec = ngs.CF((normal[1], -normal[0]))
-            coupling += trial[2] * (test[0] * t_vec) + test[2] * (trial[0] * t_vec)
-        constraint = ngs.BilinearForm(X, symmetric=False)
-        constraint += coupling * weight * ds
-        constraint.Assemble()
-        self._coupling = _csr(constraint.mat)
+            coupling = (trial[1] * (test[0] * normal) + test[1] * (trial[0] * normal)
+                        + trial[2] * (test[0] * t_vec) + test[2] * (trial[0] * t_vec))
+            constraint = ngs.BilinearForm(X, symmetric=False)
+            constraint += coupling * weight * ds
+            constraint.Assemble()
+            self._coupling = _csr(constraint.mat)
+        else:
+            self._init_slip(trial, test, weight)
         self._stiffness = ngs.BilinearForm(X, symmetric=False)
         self._stiffness += ngs.InnerProduct(A * hdu, hv) * self.dx
         self._strain = tuple(cf.Compile() for cf in strain_measures(None, fe, a, ngs.sqrt,
@@ -130,6 +140,53 @@ class DeepBody:
         self._scratch = ngs.GridFunction(irs)
         self.free = self._free_dofs()
         self.volume_nm3 = float(ngs.Integrate(weight * self.dx, mesh))
+
+    def _init_slip(self, trial, test, weight) -> None:
+        """The forms of the slip condition (module docstring) on the face's quadrature points
+        (order 2 * order + 1), whose fields g, n*, kappa are set by :meth:`_slip_fields`."""
+        on = self.mesh.Boundaries("membrane")
+        self._irb = irb = IntegrationRuleSpaceSurface(self.mesh, order=2 * self.options.order
+                                                      + 1, definedon=on)
+        self._ds_slip = ngs.ds(definedon=on, intrules=irb.GetIntegrationRules())
+        self._slip = {k: ngs.GridFunction(irb) for k in ("gap", "nr", "nz", "hrr", "hrz",
+                                                          "hzz", "tmp")}
+        ref = []
+        for cf in (ngs.x, ngs.y):
+            self._slip["tmp"].Set(cf, definedon=on)
+            ref.append(self._slip["tmp"].vec.FV().NumPy().copy())
+        self._r_face, self._z_face = ref
+        # the mesh's face is the membrane to its geometric error (curved elements: ~0.5 nm
+        # at a 5 nm tip radius on 2 nm elements); each point keeps its own offset from it
+        self._offset_nm = -self.face.footpoints(*ref)[1]
+        f = self._slip
+        n_now = ngs.CF((f["nr"], f["nz"]))
+        hess = ngs.CF((f["hrr"], f["hrz"], f["hrz"], f["hzz"]), dims=(2, 2))
+        f_n = self.gf.components[1]
+        self._slip_residual = ngs.LinearForm(self.X)
+        self._slip_residual += (f_n * (test[0] * n_now) + test[1] * f["gap"]) * weight \
+            * self._ds_slip
+        self._slip_tangent = ngs.BilinearForm(self.X, symmetric=False)
+        self._slip_tangent += (trial[1] * (test[0] * n_now) + test[1] * (trial[0] * n_now)
+                               + f_n * (test[0] * (hess * trial[0]))) * weight * self._ds_slip
+
+    def _slip_fields(self) -> None:
+        """g, n* and grad^2 g at the face's quadrature points for the state in ``gf``."""
+        on, f = self.mesh.Boundaries("membrane"), self._slip
+        u = self.gf.components[0]
+        moved = []
+        for k, ref in ((0, self._r_face), (1, self._z_face)):
+            f["tmp"].Set(u[k], definedon=on)
+            moved.append(ref + f["tmp"].vec.FV().NumPy())
+        s, d = self.face.footpoints(*moved)
+        offset = -d  # along n, out of the network
+        n_r, n_z = self.face.normal(s)
+        kappa = self.face.curvature_per_nm(s)
+        c = -kappa / (1.0 - kappa * offset)
+        gap = offset - self._offset_nm
+        t_r, t_z = n_z, -n_r
+        for name, value in (("gap", gap), ("nr", n_r), ("nz", n_z), ("hrr", c * t_r * t_r),
+                            ("hrz", c * t_r * t_z), ("hzz", c * t_z * t_z)):
+            f[name].vec.FV().NumPy()[:] = value
 
     # ------------------------------------------------------------------ dofs
     def _free_dofs(self) -> np.ndarray:
@@ -155,12 +212,21 @@ class DeepBody:
         """dL/dw: the internal forces and the constraint's terms (linear in w)."""
         self.set_state(w, a)
         self._internal.Assemble()
-        return np.array(self._internal.vec.FV().NumPy()) + self._coupling @ w
+        internal = np.array(self._internal.vec.FV().NumPy())
+        if self.options.face == "bonded":
+            return internal + self._coupling @ w
+        self._slip_fields()
+        self._slip_residual.Assemble()
+        return internal + np.array(self._slip_residual.vec.FV().NumPy())
 
     def tangent(self, w: np.ndarray, a: np.ndarray) -> sp.csr_matrix:
         self.set_state(w, a)
         self._stiffness.Assemble()
-        return _csr(self._stiffness.mat) + self._coupling
+        if self.options.face == "bonded":
+            return _csr(self._stiffness.mat) + self._coupling
+        self._slip_fields()
+        self._slip_tangent.Assemble()
+        return _csr(self._stiffness.mat) + _csr(self._slip_tangent.mat)
 
     def newton(self, w0: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, int] | None:
         """Newton from w0 at growth a: (w, iterations), or None when it fails (no convergence,
@@ -223,13 +289,17 @@ class DeepBody:
         force)."""
         self.gf.vec.FV().NumPy()[:] = w
         comps = self.gf.components
+        weight = 2 * math.pi * ngs.x
+        if self.options.face == "slip":  # f_n along n* (the constraint's own quadrature)
+            self._slip_fields()
+            f_z = comps[1] * self._slip["nz"]
+            net = ngs.Integrate(f_z * weight * self._ds_slip, self.mesh)
+            total = ngs.Integrate(ngs.sqrt(f_z * f_z) * weight * self._ds_slip, self.mesh)
+            return float(net / total) if total > 0 else 0.0
         normal = ngs.specialcf.normal(2)
-        f_z = comps[1] * normal[1]
-        if len(comps) > 2:
-            f_z = f_z - comps[2] * normal[0]
+        f_z = comps[1] * normal[1] - comps[2] * normal[0]
         on = self.mesh.Boundaries("membrane")
         order = 2 * self.options.order + 2
-        weight = 2 * math.pi * ngs.x
         net = ngs.Integrate(f_z * weight, self.mesh, ngs.BND, definedon=on, order=order)
         total = ngs.Integrate(ngs.sqrt(f_z * f_z) * weight, self.mesh, ngs.BND, definedon=on,
                               order=order)

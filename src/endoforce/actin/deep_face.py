@@ -120,6 +120,16 @@ class DeepFace:
         norm = np.hypot(d[..., 0], d[..., 1])
         return -d[..., 1] / norm, d[..., 0] / norm
 
+    def curvature_per_nm(self, s_nm) -> np.ndarray:
+        """The meridional curvature kappa = dpsi/ds at s, from the curve (r' z'' - z' r'')/|m'|^3;
+        0 beyond the far end (the straight continuation along the end tangent)."""
+        s = np.asarray(s_nm, dtype=float)
+        sc = np.clip(s, 0.0, self.length_nm)
+        d1, d2 = self._curve(sc, 1), self._curve(sc, 2)
+        cross = d1[..., 0] * d2[..., 1] - d1[..., 1] * d2[..., 0]
+        kappa = cross / np.hypot(d1[..., 0], d1[..., 1]) ** 3
+        return np.where(s > self.length_nm, 0.0, kappa)
+
     def area_radius_nm(self, s_nm) -> np.ndarray:
         """rho(s) = sqrt(A(s)/pi), A(s) = int_0^s 2 pi r ds the membrane area from the pole.
 

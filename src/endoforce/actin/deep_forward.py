@@ -128,15 +128,18 @@ class DeepGrowthModel:
     # ------------------------------------------------------------------ results
     def spatial(self, w: np.ndarray) -> dict[str, np.ndarray]:
         """The face samples with where they sit: s_x (the membrane point the material point
-        is on), the stretches and the spatial normal traction f_n / (lambda_s lambda_theta)
-        (docs/model.md §12.9)."""
+        is on), ``gap_nm`` (how far it has moved off the membrane along its normal, against its
+        offset at rest: the mesh's geometric error), the stretches and the spatial normal
+        traction f_n / (lambda_s lambda_theta) (docs/model.md §12.9)."""
         fs = self.body.face_samples(w)
         s = fs["s_nm"]
         if self.options.face == "bonded":
             s_x = s.copy()
             gap = np.zeros_like(s)
         else:
-            s_x, gap = self.face.footpoints(fs["r_nm"] + fs["u_r_nm"], fs["z_nm"] + fs["u_z_nm"])
+            s_x, d_x = self.face.footpoints(fs["r_nm"] + fs["u_r_nm"], fs["z_nm"] + fs["u_z_nm"])
+            # against the sample's own offset at rest (the mesh's geometric error)
+            gap = self.face.footpoints(fs["r_nm"], fs["z_nm"])[1] - d_x
         lam_s = np.gradient(s_x, s)
         r_x, _ = self.face.position(s_x)
         with np.errstate(divide="ignore", invalid="ignore"):

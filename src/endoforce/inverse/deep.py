@@ -37,8 +37,8 @@ DEEP_MAX_E_A = 0.5
 #: tangent solve and two face evaluations per function).
 DEEP_N_BASIS = 20
 #: The face condition of the deep fit of a traced site: bonded (the network glued to the
-#: membrane; the slipping face's linearised condition lets it leave the membrane by more than
-#: its thickness, docs/deepnetwork.md).
+#: membrane). The slipping face (exact, docs/model.md §12.9) is ``face="slip"``; on the yeast
+#: sites its body does not reach the growth they need (docs/deepnetwork.md).
 DEEP_FIT_FACE = "bonded"
 #: Gauss-Newton iterations of a deep fit (each ~0.5-2 s: one tangent solve per function).
 DEEP_MAX_ITERATIONS = 40
