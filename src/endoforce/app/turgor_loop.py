@@ -23,6 +23,8 @@ from endoforce.params import Params
 
 if TYPE_CHECKING:
     from endoforce.forces.stage import ForcesResult
+    from endoforce.shapes.continuation import ForceDepthCurve
+    from endoforce.shapes.problem import ForwardProblem
     from endoforce.shapes.solution import ShapeSolution
 
 #: The shapes: (membrane, depth nm). The bare membrane is taken at 10 nm only: deeper, under
@@ -47,26 +49,45 @@ def loop_params(membrane: str) -> Params:
     return Params() if membrane == "coated" else Params(kappa_CGP=0.0)
 
 
-@cache
-def forward_shapes() -> dict[tuple[str, float], ShapeSolution]:
-    """(membrane, depth) -> the forward solution nearest that depth (two continuations, ~3 s)."""
+def forward_problem(membrane: str, load_area_nm2: float = LOAD_AREA_NM2) -> ForwardProblem:
+    """The forward problem of the loop: yeast at turgor on the wall (base ``contact``, R_b =
+    BASE_RADIUS_NM), the coat along area or none, the tanh pull along n over ``load_area_nm2``
+    of the tip (edge LOAD_EDGE_NM2)."""
     from endoforce.forces.coat import Coat
-    from endoforce.shapes.continuation import continuation
     from endoforce.shapes.loads import ActinLoad
     from endoforce.shapes.problem import ForwardProblem
 
+    if not load_area_nm2 > LOAD_EDGE_NM2:
+        raise ValueError(f"load_area_nm2={load_area_nm2!r} must exceed the pull's edge, "
+                         f"{LOAD_EDGE_NM2:g} nm^2")
+    p = loop_params(membrane)
+    return ForwardProblem(
+        kappa_B=p.kappa_B, lambda_far=p.sigma, P0=p.P0,
+        coat=Coat.from_params(p, along="area") if membrane == "coated" else None,
+        load=ActinLoad(area_nm2=load_area_nm2, profile="tanh", width_nm2=LOAD_EDGE_NM2,
+                       direction="normal"),
+        base="contact", R_far_nm=BASE_RADIUS_NM)
+
+
+def forward_curve(membrane: str, targets_nm: tuple[float, ...] = TARGETS_NM,
+                  load_area_nm2: float = LOAD_AREA_NM2) -> ForceDepthCurve:
+    """The loop's forward shapes of ``membrane`` continued in depth through ``targets_nm``;
+    RuntimeError when the curve does not converge."""
+    from endoforce.shapes.continuation import continuation
+
+    curve = continuation(forward_problem(membrane, load_area_nm2), list(targets_nm),
+                         control="arclength")
+    if str(curve.status) != "converged":
+        raise RuntimeError(f"the {membrane} forward curve did not converge: {curve.message}")
+    return curve
+
+
+@cache
+def forward_shapes() -> dict[tuple[str, float], ShapeSolution]:
+    """(membrane, depth) -> the forward solution nearest that depth (two continuations, ~3 s)."""
     out = {}
     for membrane in ("bare", "coated"):
-        p = loop_params(membrane)
-        problem = ForwardProblem(
-            kappa_B=p.kappa_B, lambda_far=p.sigma, P0=p.P0,
-            coat=Coat.from_params(p, along="area") if membrane == "coated" else None,
-            load=ActinLoad(area_nm2=LOAD_AREA_NM2, profile="tanh", width_nm2=LOAD_EDGE_NM2,
-                           direction="normal"),
-            base="contact", R_far_nm=BASE_RADIUS_NM)
-        curve = continuation(problem, list(TARGETS_NM), control="arclength")
-        if str(curve.status) != "converged":
-            raise RuntimeError(f"the {membrane} forward curve did not converge: {curve.message}")
+        curve = forward_curve(membrane)
         for m, d in SHAPES:
             if m == membrane:
                 out[m, d] = curve.nearest(d)
