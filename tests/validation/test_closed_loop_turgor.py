@@ -11,7 +11,17 @@ from __future__ import annotations
 
 import pytest
 
-from endoforce.app.turgor_loop import CLEAN, NOISY, SHAPES, forward_shapes, imposed_pull_pN, recover
+from endoforce.app.turgor_loop import (
+    CLEAN,
+    LOAD_AREA_NM2,
+    LOAD_EDGE_NM2,
+    NOISY,
+    SHAPES,
+    forward_problem,
+    forward_shapes,
+    imposed_pull_pN,
+    recover,
+)
 
 pytestmark = pytest.mark.slow
 
@@ -19,6 +29,19 @@ pytestmark = pytest.mark.slow
 @pytest.fixture(scope="module")
 def shapes():
     return forward_shapes()
+
+
+def test_the_forward_problem_changes_only_the_pulls_patch_and_refuses_one_inside_its_edge():
+    """docs/model.md §9, "The paper's network at yeast turgor", spreads the loop's pull wider:
+    only the load's area moves; a patch no wider than the tanh edge is refused."""
+    base, wide = forward_problem("coated"), forward_problem("coated", 2000.0)
+    assert base.load.area_nm2 == LOAD_AREA_NM2 and wide.load.area_nm2 == 2000.0
+    assert wide.load.width_nm2 == base.load.width_nm2 == LOAD_EDGE_NM2
+    assert (wide.P0, wide.lambda_far, wide.base, wide.R_far_nm) == (
+        base.P0, base.lambda_far, base.base, base.R_far_nm)
+    assert forward_problem("bare").coat is None and base.coat is not None
+    with pytest.raises(ValueError, match="load_area_nm2"):
+        forward_problem("coated", LOAD_EDGE_NM2)
 
 
 def test_the_shapes_lie_on_the_wall_beyond_their_contact_radius_and_the_deep_ones_neck(shapes):
