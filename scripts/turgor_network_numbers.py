@@ -373,6 +373,7 @@ def render_conclusion(paper: dict[str, Any], rows: list[dict[str, Any]],
     wide = [r for r in patch if r["area"] == max(PATCH_AREAS_NM2)]
     spread = next((r for r in variants if VARIANTS_BY_LABEL[r["label"]][2] != LOAD_AREA_NM2),
                   None)
+    base = next((r for r in rows if abs(r["depth"] - VARIANT_DEPTH_NM) < 1.0), None)
     var = "; ".join(_variant_text(r) for r in variants)
     n_var = sum(r["fit"]["admissible"] for r in variants)
     assumptions = (
@@ -386,8 +387,13 @@ def render_conclusion(paper: dict[str, Any], rows: list[dict[str, Any]],
         f"need a peak pull of {_range([r['pull'] for r in wide], '.2f')} MPa, still "
         f"{_range([r['ratio'] for r in wide], '.0f')} times μ_A, and more force (F_A "
         f"{_range([r['F_A'] for r in wide], '.0f')} pN, the patch table)"
-        + (f", so the fit grows more and strains further ({spread['fit']['max_strain']:.3g})"
-           if spread is not None else "")
+        + ("" if spread is None or base is None else (
+            f"; the {VARIANT_DEPTH_NM:.0f} nm fit then reaches E_A "
+            f"{spread['fit']['E_A']:.2f} (over {LOAD_AREA_NM2:.0f} nm²: "
+            f"{base['fit']['E_A']:.2f}) at a strain of {spread['fit']['max_strain']:.3g} "
+            f"({base['fit']['max_strain']:.3g})"
+            + (", still past rupture" if "strain" in spread["fit"]["failed"] else
+               ", within the strain limit")))
         + ". Stiffening: the Fung law at the paper's α = "
         f"{p.alpha:g} is neo-Hookean at these strains (§8, \"Admissibility\"), where "
         "crosslinked actin stiffens by orders of magnitude before it breaks; a law that "
