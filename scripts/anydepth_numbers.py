@@ -154,7 +154,8 @@ def closed_loop_rows(n_bands: int = 20) -> list[dict[str, Any]]:
                         continue
                     path = write_synthetic_tracings(sol.meridian, Path(tmp) / f"{shape}{d}.csv",
                                                     n_contours=n, noise_nm=noise, seed=1)
-                    run = required_force(p, profiles=[path], bands=bands, **inverse)
+                    run = required_force(p, profiles=[path], bands=bands,
+                                         band_method="resample", **inverse)
                     row[label] = run.summary()
                 rows.append(row)
     return rows
@@ -273,7 +274,7 @@ def tomo14_numbers(n_bands: int = 20) -> dict[str, Any]:
 
     params = Params.from_toml(REPO / "presets" / "mammalian.toml")
     run = forces(params, profiles=[TOMO14], voxel_nm=1.0, wall="none", profile_fit="spline",
-                 bands=n_bands, figures=False)
+                 bands=n_bands, band_method="resample", figures=False)
     out = run.summary()
     out["n_bands"] = n_bands
     # the same contours as 3-D points of one surface (docs/model.md §12.1 "Stacked slices")

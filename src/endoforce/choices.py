@@ -188,5 +188,8 @@ PSI_FIT_MAX_NM = 46.0
 #: How traced halves become the membrane (docs/model.md §2 and §12.1).
 PROFILE_FITS: tuple[str, ...] = ("auto", "gaussian", "spline")
 
-#: How the draws of the bands are made (docs/model.md §12.7 "Bands"); the first is the default.
-BAND_METHODS: tuple[str, ...] = ("resample", "parametric")
+#: How the draws of the bands are made (docs/model.md §12.7 "Bands"); the first is the default:
+#: "both" draws with each of the other two and reports the envelope of their bands.
+BAND_METHODS: tuple[str, ...] = ("both", "resample", "parametric")
+#: The methods of one set of draws, those a bootstrap study may take (docs/studies.md).
+DRAW_METHODS: tuple[str, ...] = ("resample", "parametric")

@@ -74,17 +74,22 @@ def test_axial_direction_is_refused_where_the_membrane_is_vertical(neck_tracing,
     assert "vertical" in " ".join(res.output.split())
 
 
-def test_bands_bootstrap_the_halves(tmp_path):
+def test_bands_by_default_take_the_envelope_of_both_methods(tmp_path):
+    """--bands N without --band-method: N draws of each method, the band their envelope, each
+    method's own band and the parametric draws' noise beside it (docs/model.md §12.7)."""
     path = write_synthetic_tracings(omega(np.linspace(0.0, 300.0, 3001)), tmp_path / "n.csv",
                                     n_contours=6, noise_nm=0.3, seed=1)
     res = runner.invoke(app, ["forces", "--profiles", str(path), "--wall", "none", "--set",
                               "P0=0", "--bands", "4", "--no-figures", "--out", str(tmp_path)])
     assert res.exit_code == 0, res.output
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["bands_n_draws"] == 4
+    assert summary["bands_method"] == "both" and summary["bands_n_draws"] == 8
+    assert summary["bands_noise_nm"] == pytest.approx(0.3, rel=0.1)
     for key in ("F_A_band_pN", "F_axial_band_pN", "F_axial_res_band_pN"):
         lo, hi = summary[key]
-        assert np.isfinite(lo) and lo <= hi
+        (rlo, rhi), (plo, phi) = (summary[key.replace("_pN", f"_{m}_pN")]
+                                  for m in ("resample", "parametric"))
+        assert np.isfinite(lo) and (lo, hi) == (min(rlo, plo), max(rhi, phi))
 
 
 def test_parametric_bands_re_trace_the_fit(tmp_path):
@@ -195,3 +200,5 @@ def test_bands_on_graph_profiles_bootstrap_the_gaussian_fit(tmp_path):
     lo, hi = summary["F_A_band_pN"]
     assert lo <= hi and lo > 0
     assert summary["bands_n_draws"] == 5 and "f_M_from" in summary
+    # the default "both": the Gaussian fit has no parametric draws, so resampled halves only
+    assert summary["bands_method"] == "resample" and "F_A_band_resample_pN" not in summary

@@ -282,7 +282,7 @@ def test_band_draws_choose_their_own_smoothing():
         synthetic_contours(dimple, 6, noise_nm=0.3, spacing_nm=2.0, seed=2))]
     params = Params(P0=0.0, **MAMMALIAN)
     options = dict(profiles=profiles, wall="none", profile_fit="spline")
-    run = required_force(params, bands=2, seed=5, **options)
+    run = required_force(params, bands=2, band_method="resample", seed=5, **options)
     full = run.meridian_fit
     assert full.smoothing_criterion == "cv" and run.bands.n_failed == 0
     for i, d in enumerate(bootstrap_draws(len(full.halves), 2, seed=5)):

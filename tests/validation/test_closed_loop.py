@@ -57,7 +57,8 @@ def forward():
 def _run(sol, shape, path, n_contours, noise_nm, bands=0):
     path = write_synthetic_tracings(sol.meridian, path, n_contours=n_contours,
                                     noise_nm=noise_nm, seed=1)
-    return required_force(PARAMS[shape], profiles=[path], bands=bands, **INVERSE)
+    return required_force(PARAMS[shape], profiles=[path], bands=bands, band_method="resample",
+                          **INVERSE)
 
 
 def test_the_forward_shapes_span_the_depths_and_one_has_a_neck(forward):

@@ -155,7 +155,7 @@ def forces(
     coat_along: CoatAlongOpt = CoatAlongChoice.arc,
     profile_fit: ProfileFitOpt = ProfileFitChoice.auto,
     bands: BandsOpt = 0,
-    band_method: opt.BandMethodOpt = opt.BandMethodChoice.resample,
+    band_method: opt.BandMethodOpt = opt.BandMethodChoice.both,
     seed: SeedOpt = 0,
     membrane_form: MembraneFormOpt = MembraneFormChoice.full,
     fm_from: FMSourceOpt = FMSource.gaussian,
@@ -196,6 +196,7 @@ def sites(
     coat_along: CoatAlongOpt = CoatAlongChoice.arc,
     profile_fit: ProfileFitOpt = ProfileFitChoice.auto,
     bands: BandsOpt = 0,
+    band_method: opt.BandMethodOpt = opt.BandMethodChoice.both,
     seed: SeedOpt = 0,
     workers: WorkersOpt = None,
     scheduler: SchedulerOpt = None,
@@ -213,7 +214,7 @@ def sites(
                       scheduler=scheduler, n_workers=workers, figures=figures, wall=wall.value,
                       coat=coat.value, direction=force_direction.value,
                       coat_along=coat_along.value, profile_fit=profile_fit.value, bands=bands,
-                      seed=seed)
+                      band_method=band_method.value, seed=seed)
     for skipped in result.skipped:
         console.print(escape(f"skipped {skipped}"), soft_wrap=True)
     console.print(escape(result.describe()), soft_wrap=True)

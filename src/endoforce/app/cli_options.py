@@ -84,12 +84,19 @@ CoatAlongOpt = Annotated[CoatAlongChoice, typer.Option(
     "--coat-along", help="The coat's tanh step along arc length (the paper's) or along "
                          "membrane area from the pole (Hassinger's; docs/model.md §12.2).")]
 BandsOpt = Annotated[int, typer.Option(
-    "--bands", min=0, help="Bootstrap draws over the traced halves for the 5-95 % bands "
-                           "F_A_band_pN, F_axial_band_pN in summary.json (0: none).")]
+    "--bands", min=0, help="Bootstrap draws (of each method, with --band-method both) for the "
+                           "5-95 % bands F_A_band_pN, F_axial_band_pN, F_axial_res_band_pN "
+                           "(0: none).")]
 BandMethodOpt = Annotated[BandMethodChoice, typer.Option(
-    "--band-method", help="How the bands' draws are made: resample the traced halves, or "
+    "--band-method", help="How the bands' draws are made: resample the traced halves; "
                           "parametric (the fitted spline meridian re-traced with the tracing's "
-                          "own noise; spline path only; docs/model.md §12.7 \"Bands\").")]
+                          "own noise; spline path only); or both (the default): --bands draws "
+                          "of each, the band their envelope, each one's own band beside it "
+                          "(F_A_band_resample_pN, ...). Both is the default because its "
+                          "coverage holds on synthetic noise, where resampling the halves "
+                          "falls short, and on real differences between halves, which the "
+                          "parametric draws do not see (docs/model.md §12.7 \"Bands\"; the "
+                          "Gaussian fit has resampled halves only).")]
 SeedOpt = Annotated[int, typer.Option(help="Seed of the bootstrap draws.")]
 DepthOpt = Annotated[list[float] | None, typer.Option(
     "--depth", help="Target depth of the pole below the far field, nm (repeatable, "

@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from endoforce.app.site_inputs import TABLE_NAME, TRACING_SUFFIXES, SkippedFile, site_files
+from endoforce.choices import BAND_METHODS
 from endoforce.forces.tracings import ProfileError
 from endoforce.jsonio import write_json_atomic
 from endoforce.params import Params
@@ -232,16 +233,23 @@ def run_sites(inputs: Sequence[str | Path], out_dir: str | Path, params: Params 
     figures : draw sites_force_depth.png (:func:`~endoforce.app.meridian_figures.
         sites_force_depth_figure`).
     options : the forces options of :func:`endoforce.forces.stage.required_force` (wall, coat,
-        direction (its ``force_direction``), coat_along, profile_fit, bands, seed, selection).
+        direction (its ``force_direction``), coat_along, profile_fit, bands, band_method,
+        seed, selection). ``band_method`` (default "both") is part of a site's record only
+        with bands, so that the records of runs without bands keep their keys.
 
     Raises
     ------
     ProfileError
         An input that does not exist, or no site file among the inputs.
     """
+    from endoforce.forces.bands import check_band_method
     from endoforce.study.runner import run_points
 
     t0 = time.perf_counter()
+    options = dict(options)
+    method = options.pop("band_method", BAND_METHODS[0])
+    if options.get("bands"):
+        options["band_method"] = check_band_method(method)
     out = Path(out_dir)
     files, skipped = site_files(inputs, recursive=recursive, out_dir=out)
     if not files:

@@ -96,7 +96,8 @@ def recover(sol: ShapeSolution, membrane: str, n_contours: int, noise_nm: float,
         return required_force(loop_params(membrane), profiles=[path], wall="rigid",
                               coat="full" if membrane == "coated" else "none",
                               coat_along="area", force_direction="normal",
-                              profile_fit="spline", bands=bands, seed=seed)
+                              profile_fit="spline", bands=bands, band_method="resample",
+                              seed=seed)
 
 
 def seed_errors(sol: ShapeSolution, membrane: str, seeds: range) -> np.ndarray:

@@ -26,7 +26,8 @@ from endoforce.forces.bands import (
     Bands,
     bootstrap_bands,
     check_band_method,
-    parametric_bands,
+    meridian_bands,
+    parametric_draw,
 )
 from endoforce.forces.tracings import ProfileError, TracedProfile
 from endoforce.params import Params
@@ -144,9 +145,10 @@ def required_force(params: Params | None = None, *,
                    coat: str = "auto", force_direction: str = "normal",
                    coat_along: str = "arc", profile_fit: str = "auto", slices: str = "auto",
                    include_membrane: bool = True, include_coat: bool = True, bands: int = 0,
-                   band_method: str = "resample", seed: int = 0,
+                   band_method: str = "both", seed: int = 0,
                    wall_options: dict[str, Any] | None = None,
-                   progress: Progress = quiet, slice_nm: float | None = None) -> ForcesResult:
+                   progress: Progress = quiet, slice_nm: float | None = None,
+                   parametric_index: int | None = None) -> ForcesResult:
     """Required actin force on a membrane (docs/model.md §2–6, §12): what ``endoforce
     forces`` computes, and studies and sites with it.
 
@@ -177,9 +179,13 @@ def required_force(params: Params | None = None, *,
         figures leave both out).
     bands : bootstrap draws for 5-95 % bands of F_A, F_axial and F_axial_res (0: none).
     band_method : how a draw is made (§12.7 "Bands"): "resample" the traced halves with
-        replacement, or "parametric": the fitted spline meridian re-traced with the tracing's
-        own noise (the spline path only).
+        replacement, "parametric": the fitted spline meridian re-traced with the tracing's own
+        noise (the spline path only), or "both" (the default): ``bands`` draws of each and the
+        envelope of their bands (the Gaussian fit of §2 has resampled halves only).
     seed : seed of the bootstrap draws.
+    parametric_index : instead of the full set's fit, its parametric draw of this index (of
+        ``seed``; :func:`endoforce.forces.bands.parametric_draw`): a sample of a parametric
+        bootstrap study (the spline path only).
     wall_options : options of the wall solver (mesh size, order, spring factor).
 
     Raises
@@ -193,9 +199,11 @@ def required_force(params: Params | None = None, *,
     if check_band_method(band_method) == "parametric" and bands and profile_fit == "gaussian":
         raise ValueError("band_method 'parametric' re-traces the spline meridian: it needs "
                          "profile_fit 'spline' or 'auto', not 'gaussian'")
-    if (bands or halves is not None) and not profiles:
+    if (bands or halves is not None or parametric_index is not None) and not profiles:
         raise ValueError(f"{'bands' if bands else 'halves'} need traced profiles (--profiles): "
-                         "the bootstrap resamples their halves")
+                         "the bootstrap draws from them")
+    if parametric_index is not None and halves is not None:
+        raise ValueError("parametric_index re-traces the full set's fit: give no halves")
     model = dict(wall=wall, coat=coat if include_coat else "none", direction=force_direction,
                  coat_along=coat_along, membrane_form=membrane_form,
                  include_membrane=include_membrane, wall_options=wall_options)
@@ -213,13 +221,13 @@ def required_force(params: Params | None = None, *,
         if profiles and graph is None:
             balance, fit, band, sides = _meridian_forces(params, profiles, selection, voxel_nm,
                                                          halves, bands, seed, model, progress,
-                                                         band_method)
+                                                         band_method, parametric_index)
             return ForcesResult(balance=balance, meridian_fit=fit, bands=band,
                                 profile_files=files, selection=selection, fm_from="spline",
                                 elapsed_s=time.perf_counter() - t0, sides=sides,
                                 slice_readings=tuple(readings))
         pset, mean = graph or (None, None)
-        if bands and band_method == "parametric":
+        if (bands and band_method == "parametric") or parametric_index is not None:
             raise ValueError("band_method 'parametric' re-traces the spline meridian: these "
                              "halves took the Gaussian fit (profile_fit 'spline' forces it)")
         if mean is not None:
@@ -250,7 +258,8 @@ def required_force(params: Params | None = None, *,
         if bands:
             from endoforce.forces.shape import GaussianShape
 
-            progress(f"bands: {bands} bootstrap draws over {len(pset.halves)} halves")
+            only = " (the Gaussian fit has no parametric draws)" if band_method == "both" else ""
+            progress(f"bands: {bands} bootstrap draws over {len(pset.halves)} halves{only}")
 
             def draw(idx: np.ndarray) -> ForceBalance:
                 fit = pset.gaussian(idx)
@@ -287,17 +296,21 @@ def _graph_balance(params: Params, shape: Any, membrane_shape: Any, model: dict[
 def _meridian_forces(params: Params, profiles: Sequence[Any], selection: str | None,
                      voxel_nm: float | None, halves: Sequence[int] | None, bands: int,
                      seed: int, model: dict[str, Any], progress: Progress,
-                     band_method: str = "resample"
+                     band_method: str = "both", parametric_index: int | None = None
                      ) -> tuple[ForceBalance, MeanMeridian, Bands | None, dict[str, ForceBalance]]:
     """Traced halves of any depth -> the mean meridian (docs/model.md §12.1; a draw ``halves``
-    chooses its own smoothing weight, §12.7 "Bands") -> its balance, with bands over the halves,
-    and when one meridian does not describe the site the balance of each side alone."""
+    chooses its own smoothing weight, §12.7 "Bands"; or the full fit's parametric draw
+    ``parametric_index``) -> its balance, with its bands (:func:`endoforce.forces.bands.
+    meridian_bands`), and when one meridian does not describe the site each side's balance."""
     from endoforce.forces.meridian.ingest import load_meridians
 
     loaded = load_meridians(profiles, voxel_nm=voxel_nm, selection=selection)
     for skipped in loaded.skipped:
         progress(f"skipped {skipped}")
     mean = loaded.mean(halves)
+    if parametric_index is not None:
+        progress(f"parametric draw {parametric_index} of seed {seed} of the fit")
+        mean = parametric_draw(loaded, parametric_index, seed, mean)
     m = mean.meridian
     neck = "" if m.neck_radius_nm is None else f", neck radius {m.neck_radius_nm:.1f} nm"
     progress(f"mean meridian: {len(mean.halves)} halves, depth {m.depth_nm:.1f} nm{neck}, "
@@ -314,20 +327,11 @@ def _meridian_forces(params: Params, profiles: Sequence[Any], selection: str | N
              f"{balance.F_axial_pN:.1f} pN ({res})")
     sides = _side_balances(loaded, mean, params, model, progress) if mean.message else {}
     band = None
-    if bands and band_method == "parametric":
-        from endoforce.forces.meridian.resample import noise_sigma_nm, parametric_mean
-
-        sigma = noise_sigma_nm(mean)
-        progress(f"bands: {bands} parametric draws, the fit re-traced with {sigma:.3f} nm noise")
-        band = parametric_bands(lambda rng: solve_balance(parametric_mean(
-            mean, sigma, rng, loaded.skipped).meridian, params, **model), bands, seed, sigma)
-    elif bands:
-        progress(f"bands: {bands} bootstrap draws over {len(loaded.halves)} halves")
-        band = bootstrap_bands(
-            len(loaded.halves),
-            lambda idx: solve_balance(loaded.mean(idx).meridian, params, **model), bands, seed)
+    if bands:
+        band = meridian_bands(loaded, mean, lambda m: solve_balance(m, params, **model), bands,
+                              band_method, seed, progress)
     if band is not None and band.n_failed:
-        progress(f"bands: {band.n_failed} of {bands} draws failed ({band.errors[0]})")
+        progress(f"bands: {band.n_failed} of {band.n_draws} draws failed ({band.errors[0]})")
     return balance, mean, band, sides
 
 
