@@ -77,7 +77,7 @@ def evaluate_point(point: StudyPoint) -> dict[str, Any]:
 def run_forces(point: StudyPoint) -> ForcesResult:
     """The forces stage of a point: ``endoforce.forces.stage.required_force``, the function of
     ``endoforce forces`` (docs/model.md §2-6, §12), on the point's traced profiles and halves (a
-    bootstrap draw), with its [forces] options; no files, no figures."""
+    bootstrap draw) or its parametric draw, with its [forces] options; no files, no figures."""
     options: dict[str, Any] = dict(point.forces_options)
     wall_options = {k: options.pop(k) for k in WALL_OPTIONS if k in options}
     spring_options = {k: options.pop(k) for k in SPRING_OPTIONS if k in options}
@@ -88,6 +88,8 @@ def run_forces(point: StudyPoint) -> ForcesResult:
     if point.profiles is not None:
         options.update(profiles=[point.profiles], selection=point.selection,
                        voxel_nm=point.voxel_nm, halves=point.halves)
+    if point.parametric_draw is not None:  # a parametric sample: the full fit re-traced
+        options.update(seed=point.parametric_draw[0], parametric_index=point.parametric_draw[1])
     # Looked up on the module at call time, so that a test may stand in for it.
     return forces_stage.required_force(point.params, wall=point.wall, **options)
 

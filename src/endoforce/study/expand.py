@@ -55,19 +55,24 @@ def bootstrap_points(template: StudyPoint, bootstrap: BootstrapSpec,
     profiles); each sample draws that many of them with replacement when
     ``bootstrap.resample_halves``, and its sampled parameters uniformly in their ranges, by
     :func:`endoforce.forces.bootstrap.bootstrap_draws` (the draws of ``endoforce forces --bands``).
-    A point stores its drawn halves sorted (the mean does not depend on their order).
+    A point stores its drawn halves sorted (the mean does not depend on their order). With
+    ``bootstrap.method == "parametric"`` a sample keeps no halves but the parametric draw
+    (seed, i) of the full set's fit (the i-th draw of ``--bands --band-method parametric``).
     """
     all_halves = tuple(range(n_halves)) if n_halves else None
     points = [dataclasses.replace(template, index=0, coords=(("sample", -1),),
                                   halves=all_halves, sample=-1)]
     base: Params = template.params
-    draws = bootstrap_draws(n_halves if bootstrap.resample_halves else 0, bootstrap.samples,
+    parametric = bootstrap.method == "parametric"
+    resampled = bootstrap.resample_halves and not parametric
+    draws = bootstrap_draws(n_halves if resampled else 0, bootstrap.samples,
                             bootstrap.seed, bootstrap.sample_ranges)
     for i, draw in enumerate(draws):
         halves = all_halves if draw.halves is None else tuple(sorted(draw.halves))
-        points.append(dataclasses.replace(template, index=i + 1, coords=(("sample", i),),
-                                          params=base.replace(**draw.params), halves=halves,
-                                          sample=i))
+        points.append(dataclasses.replace(
+            template, index=i + 1, coords=(("sample", i),), params=base.replace(**draw.params),
+            halves=None if parametric else halves, sample=i,
+            parametric_draw=(bootstrap.seed, i) if parametric else None))
     return points
 
 
@@ -88,6 +93,18 @@ def count_halves(profiles: str, selection: str | None, voxel_nm: float | None,
     if graph is not None:
         return len(graph[0].halves)
     return len(load_meridians(sources, voxel_nm=voxel_nm, selection=selection).halves)
+
+
+def takes_graph(profiles: str, selection: str | None, voxel_nm: float | None,
+                profile_fit: str = "auto") -> bool:
+    """Whether the forces stage fits ``profiles`` by the Gaussian of a graph (docs/model.md §2)
+    rather than the arc-length spline (§12.1), as :func:`count_halves` decides it."""
+    from endoforce.forces.meridian.stacked import resolve_slices
+    from endoforce.forces.stage import graph_profiles
+
+    sources = resolve_slices([profiles], voxel_nm,
+                             "through-axis" if profile_fit == "gaussian" else "auto")
+    return graph_profiles(sources, voxel_nm, selection, profile_fit) is not None
 
 
 def file_sha256(path: str | Path) -> str:

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from endoforce.choices import FORCES_WALLS
+from endoforce.choices import DRAW_METHODS, FORCES_WALLS
 from endoforce.forces.meridian.ingest import load_profiles
 from endoforce.forces.profile import ProfileError, selections
 from endoforce.params import ParameterError, Params, describe, names, parse_value
@@ -39,7 +39,7 @@ from endoforce.study.stages import (
 _TOP_TABLES = ("study", "base", "vary", *RUN_STAGES, "bootstrap", "cluster")
 _STUDY_KEYS = ("name", "description", "reproduces", "run", "wall", "selection", "profiles",
                "voxel_nm", "outputs", "mode")
-_BOOTSTRAP_KEYS = ("samples", "seed", "resample", "bands", "sample")
+_BOOTSTRAP_KEYS = ("samples", "seed", "resample", "method", "bands", "sample")
 _RANGE_KEYS = ("start", "stop", "num", "scale")
 #: Most points a study may have: beyond it a typo (num = 1e9) would exhaust memory expanding it.
 MAX_POINTS = 1_000_000
@@ -184,8 +184,10 @@ def _parse(data: dict[str, Any], where: str, folder: Path, src: str | None) -> S
                              f"remove [vary] and list-valued settings")
         bootstrap = _parse_bootstrap(_table(data, "bootstrap", where, required=True), where)
         if bootstrap.resample_halves and profiles is None:
-            raise StudyError(f"{where}: bootstrap resampling of halves needs "
-                             f"[study] profiles = FILE (or set [bootstrap] resample = 'none')")
+            what = ("parametric draws of the tracing need" if bootstrap.method == "parametric"
+                    else "resampling of halves needs")
+            raise StudyError(f"{where}: bootstrap {what} [study] profiles = FILE (or set "
+                             f"[bootstrap] resample = 'none')")
         for pname, _, _ in bootstrap.sample_ranges:
             if pname in base:
                 raise StudyError(f"{where}: {pname!r} is both in [base] and [bootstrap.sample]")
@@ -254,6 +256,18 @@ def _parse_bootstrap(table: dict[str, Any], where: str) -> BootstrapSpec:
     resample = table.get("resample", "halves")
     if resample not in ("halves", "none"):
         raise StudyError(f"{where}: [bootstrap] resample must be 'halves' or 'none'")
+    method = table.get("method", DRAW_METHODS[0])
+    if method == "both":
+        raise StudyError(f"{where}: [bootstrap] method = 'both' is not a study's: its bands "
+                         "are percentiles of one set of samples, and the envelope of two is "
+                         "no percentile of either; run one study with each method and read "
+                         "the wider band (docs/studies.md)")
+    if method not in DRAW_METHODS:
+        raise StudyError(f"{where}: [bootstrap] method={method!r} is not one of "
+                         f"{', '.join(DRAW_METHODS)}")
+    if method == "parametric" and resample == "none":
+        raise StudyError(f"{where}: [bootstrap] method = 'parametric' draws the tracing; "
+                         "resample = 'none' keeps it as traced: give one of them")
     bands = table.get("bands", list(DEFAULT_BANDS))
     if (not isinstance(bands, list) or len(bands) != 2
             or not all(_is_number(b) for b in bands) or not 0 <= bands[0] < bands[1] <= 100):
@@ -284,7 +298,7 @@ def _parse_bootstrap(table: dict[str, Any], where: str) -> BootstrapSpec:
         ranges.append((pname, float(lo), float(hi)))
     return BootstrapSpec(samples=samples, seed=seed, resample_halves=resample == "halves",
                          bands=(float(bands[0]), float(bands[1])),
-                         sample_ranges=tuple(ranges))
+                         sample_ranges=tuple(ranges), method=method)
 
 
 def known_selections() -> tuple[str, ...]:

@@ -270,7 +270,7 @@ def _bootstrap_dataset(spec: StudySpec, points: list[StudyPoint],
             data[f"{c}_band"] = (("percentile", x),
                                  percentile_band(mat[ok], coords["percentile"], axis=0))
     attrs = dict(attrs, samples=bs.samples, seed=bs.seed,
-                 resample=("halves" if bs.resample_halves else "none"),
+                 resample=("halves" if bs.resample_halves else "none"), method=bs.method,
                  band_percentiles=f"{bs.bands[0]:g}-{bs.bands[1]:g}",
                  n_samples_ok=int(ok.sum()))
     return xr.Dataset(data, coords=coords, attrs=attrs)

@@ -44,7 +44,8 @@ class StudyError(ValueError):
 
 @dataclass(frozen=True)
 class BootstrapSpec:
-    """Uncertainty mode: resample the traced halves and sample parameters uniformly.
+    """Uncertainty mode: draw the traced site (its halves resampled, or its fit re-traced) and
+    sample parameters uniformly.
 
     Attributes
     ----------
@@ -53,6 +54,9 @@ class BootstrapSpec:
     resample_halves : resample the selected halves with replacement (else keep all of them).
     bands : lower and upper percentiles of the reported band.
     sample_ranges : (name, low, high) of parameters sampled uniformly, canonical units.
+    method : how a sample draws the traced site (docs/model.md §12.7 "Bands"): "resample" its
+        halves, or "parametric": the full set's spline fit re-traced with the tracing's own
+        noise (:func:`endoforce.forces.bands.parametric_draw`, the draws of ``--bands``).
     """
 
     samples: int
@@ -60,6 +64,7 @@ class BootstrapSpec:
     resample_halves: bool
     bands: tuple[float, float]
     sample_ranges: tuple[tuple[str, float, float], ...]
+    method: str = "resample"
 
 
 @dataclass(frozen=True)
@@ -82,6 +87,8 @@ class StudyPoint:
     halves : indices of the selected halves used (bootstrap mode), None otherwise.
     sample : bootstrap sample number (-1: the nominal, unresampled point), None otherwise.
     voxel_nm : voxel size of an IMOD tracing in ``profiles``, nm (None: not an IMOD file).
+    parametric_draw : (seed, index) of the parametric draw of the traced site this point
+        takes (a parametric bootstrap sample), None otherwise.
     """
 
     index: int
@@ -99,6 +106,7 @@ class StudyPoint:
     halves: tuple[int, ...] | None = None
     sample: int | None = None
     voxel_nm: float | None = None
+    parametric_draw: tuple[int, int] | None = None
 
     def identity(self) -> dict[str, Any]:
         """Everything that determines the point's result (and nothing that does not)."""
@@ -120,6 +128,8 @@ class StudyPoint:
         # Only when set, so that the keys of studies without IMOD tracings stay as they were.
         if self.voxel_nm is not None:
             ident["voxel_nm"] = self.voxel_nm
+        if self.parametric_draw is not None:
+            ident["parametric_draw"] = list(self.parametric_draw)
         return ident
 
     @property

@@ -10,7 +10,13 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from endoforce.params import Params
-from endoforce.study.expand import bootstrap_points, count_halves, file_sha256, sweep_points
+from endoforce.study.expand import (
+    bootstrap_points,
+    count_halves,
+    file_sha256,
+    sweep_points,
+    takes_graph,
+)
 from endoforce.study.schema import BootstrapSpec, StudyError, StudyPoint
 
 __all__ = ["BootstrapSpec", "StudyError", "StudyPoint", "StudySpec"]
@@ -84,6 +90,12 @@ class StudySpec:
             if self.bootstrap is None:
                 raise StudyError(f"{self._where}: mode 'bootstrap' needs a [bootstrap] table")
             fit = dict(self.forces_options).get("profile_fit", "auto")
+            if (self.bootstrap.method == "parametric" and self.profiles
+                    and takes_graph(self.profiles, self.selection, self.voxel_nm, fit)):
+                raise StudyError(f"{self._where}: [bootstrap] method = 'parametric' re-traces "
+                                 "the spline meridian (docs/model.md §12.7), but these profiles "
+                                 "take the Gaussian fit of a graph; set [forces] profile_fit = "
+                                 "'spline' or method = 'resample'")
             n_halves = (count_halves(self.profiles, self.selection, self.voxel_nm, fit)
                         if self.profiles else 0)
             return bootstrap_points(template, self.bootstrap, n_halves)
@@ -102,6 +114,7 @@ class StudySpec:
             "bootstrap": None if self.bootstrap is None else {
                 "samples": self.bootstrap.samples, "seed": self.bootstrap.seed,
                 "resample_halves": self.bootstrap.resample_halves,
+                "method": self.bootstrap.method,
                 "bands": list(self.bootstrap.bands),
                 "sample": {n: [lo, hi] for n, lo, hi in self.bootstrap.sample_ranges}},
             "source": self.source,
