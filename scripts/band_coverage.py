@@ -10,6 +10,9 @@ each draw choosing its own smoothing weight. Beside them, from the same draws, t
 were before (every draw at the full fit's weight), for comparison; and the parametric bands
 (``band_method="parametric"``: the fit re-traced with the tracing's own noise, docs/model.md
 §12.7 "Bands"), from ``--run A:B --method parametric``, whose rows keep their draws' samples.
+The envelope of the two (``band_method="both"``, the default: [the lower low, the higher high])
+is computed from the stored rows: both methods' draws were made with the stage's seed 0, so a
+row's envelope is the band ``both`` gives that seed.
 
 F_A (the pulling region) is counted only where the clean tracing's F_A recovers the imposed force
 to :data:`F_A_CLEAN_REL` (the closed loop's 2 %): elsewhere the pulling region of the traced
@@ -201,6 +204,13 @@ def _holds(band: list[float], truth: float) -> bool:
     return bool(band[0] <= truth <= band[1])
 
 
+def _envelope(row: dict[str, Any], key: str) -> list[float]:
+    """The band of ``band_method="both"`` from a row's two bands: the lower low, the higher
+    high (:func:`endoforce.forces.bands.envelope_bands`)."""
+    (rlo, rhi), (plo, phi) = row["band"][key], row["parametric_band"][key]
+    return [min(rlo, plo), max(rhi, phi)]
+
+
 def _basic(row: dict[str, Any], key: str) -> list[float]:
     """The "basic" bootstrap interval of a parametric row's draws: their 5-95 % band reflected
     about the estimate, [2 F - q95, 2 F - q5] (the bias of the draws about the estimate taken
@@ -243,6 +253,10 @@ def coverage(results: dict[str, Any]) -> list[dict[str, Any]]:
                 if para else np.nan,
                 "width_parametric": float(np.median([np.diff(r["parametric_band"][k])[0]
                                                      for r in para])) if para else np.nan,
+                "envelope": float(np.mean([_holds(_envelope(r, k), truth[k]) for r in para]))
+                if para else np.nan,
+                "width_envelope": float(np.median([np.diff(_envelope(r, k))[0] for r in para]))
+                if para else np.nan,
                 "bias": float(np.median(est) - truth[k]),
                 "spread": float(np.percentile(est, 95) - np.percentile(est, 5)),
                 "failed": int(sum(r["n_failed"] for r in seeds))})
@@ -254,22 +268,25 @@ def render(results: dict[str, Any]) -> str:
     lines = ["| shape | depth nm | neck nm | force | truth pN | clean | seeds | band holds "
              "the truth: halves resampled, own smoothing per draw | before: the full fit's | "
              "median band width pN (before) | parametric: the fit re-traced | its median band "
-             "width pN | its draws' basic interval (compared) | the seeds' 5-95 % spread of "
-             "the estimate pN | median estimate − truth pN |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "width pN | its draws' basic interval (compared) | both: the envelope of the two "
+             "(the default) | its median band width pN | the seeds' 5-95 % spread of the "
+             "estimate pN | median estimate − truth pN |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in coverage(results):
         neck = "—" if r["neck_nm"] is None else f"{r['neck_nm']:.1f}"
         now = f"{100 * r['now']:.0f} %"
         if not r["counted"]:
             now += " (not counted: clean F_A off)"
         before = (f"{100 * r['before']:.0f} % of {r['n_before']}" if r["n_before"] else "—")
-        para, para_w, basic = (f"{100 * r['parametric']:.0f} % of {r['n_parametric']}",
-                               f"{r['width_parametric']:.2f}", f"{100 * r['basic']:.0f} %"
-                               ) if r["n_parametric"] else ("—", "—", "—")
+        para, para_w, basic, env, env_w = (
+            f"{100 * r['parametric']:.0f} % of {r['n_parametric']}",
+            f"{r['width_parametric']:.2f}", f"{100 * r['basic']:.0f} %",
+            f"{100 * r['envelope']:.0f} % of {r['n_parametric']}", f"{r['width_envelope']:.2f}"
+        ) if r["n_parametric"] else ("—",) * 5
         lines.append(f"| {r['shape']} | {r['depth_nm']:.0f} | {neck} | {names[r['key']]} | "
                      f"{r['truth']:.3f} | {r['clean']:.3f} | {r['n']} | {now} | {before} | "
                      f"{r['width']:.2f} ({r['width_before']:.2f}) | {para} | {para_w} | {basic} | "
-                     f"{r['spread']:.2f} | {r['bias']:+.2f} |")
+                     f"{env} | {env_w} | {r['spread']:.2f} | {r['bias']:+.2f} |")
     cov = [r for r in coverage(results) if r["counted"]]
     ok = [r for r in cov if r["now"] >= MIN_COVERAGE]
     short = "; ".join(f"{r['shape']} {r['depth_nm']:.0f} nm {names[r['key']]} "
@@ -278,7 +295,7 @@ def render(results: dict[str, Any]) -> str:
                       for r in cov if r["now"] < MIN_COVERAGE)
     seeds = [r for r in results["seeds"] if "band" in r]
     t = [r["elapsed_s"] for r in seeds]
-    lines += ["", f"Halves resampled (`--band-method resample`, the default): {len(ok)} of the "
+    lines += ["", f"Halves resampled (`--band-method resample`): {len(ok)} of the "
                   f"{len(cov)} counted bands hold the truth in at least "
                   f"{100 * MIN_COVERAGE:.0f} % of the seeds ({N_CONTOURS} contours, "
                   f"{NOISE_NM:g} nm noise, {N_DRAWS} draws, 5–95 %; a coverage of 90 % from "
@@ -307,6 +324,18 @@ def render(results: dict[str, Any]) -> str:
                       f"{N_DRAWS * len(t)}; the noise it drew (sigma^2 = RSS / (n - edf)) "
                       f"{noise:.3f} nm (median; the tracing's {NOISE_NM:g} nm). One seed took "
                       f"{np.median(t):.0f} s (median)."
+                      + (f" Below {100 * MIN_COVERAGE:.0f} %: {short}." if short else "")]
+        ok = [r for r in para if r["envelope"] >= MIN_COVERAGE]
+        short = "; ".join(f"{r['shape']} {r['depth_nm']:.0f} nm {names[r['key']]} "
+                          f"{100 * r['envelope']:.0f} %"
+                          for r in para if r["envelope"] < MIN_COVERAGE)
+        wider = [r["width_envelope"] / max(r["width"], r["width_parametric"]) for r in para]
+        lines += ["", f"Both (`--band-method both`, the default: the envelope of the two bands "
+                      f"above, from the same rows, {N_DRAWS} draws of each): {len(ok)} of the "
+                      f"{len(para)} counted bands hold the truth in at least "
+                      f"{100 * MIN_COVERAGE:.0f} % of the seeds; its median band is "
+                      f"{min(wider):.2f}-{max(wider):.2f} times the wider of the two methods' "
+                      f"median bands. It costs both methods' draws."
                       + (f" Below {100 * MIN_COVERAGE:.0f} %: {short}." if short else "")]
     return "\n".join(lines)
 

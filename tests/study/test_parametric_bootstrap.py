@@ -79,3 +79,11 @@ def test_a_parametric_study_draws_what_the_parametric_bands_draw(tmp_path):
             np.testing.assert_allclose(ds[key].values, run.bands.samples[key], rtol=1e-9)
             assert float(ds[f"{key}_nominal"]) == pytest.approx(getattr(run.balance, key),
                                                                 rel=1e-9)
+
+
+def test_one_parametric_draw_needs_profiles_and_neither_halves_nor_bands():
+    with pytest.raises(ValueError, match="parametric_index need traced profiles"):
+        required_force(parametric_index=0)
+    for extra in ({"halves": [0, 1, 2]}, {"bands": 2}):
+        with pytest.raises(ValueError, match="give no halves and no bands"):
+            required_force(profiles=[PROFILES], parametric_index=0, **extra)

@@ -199,11 +199,13 @@ def required_force(params: Params | None = None, *,
     if check_band_method(band_method) == "parametric" and bands and profile_fit == "gaussian":
         raise ValueError("band_method 'parametric' re-traces the spline meridian: it needs "
                          "profile_fit 'spline' or 'auto', not 'gaussian'")
+    drawn = "bands" if bands else "halves" if halves is not None else "parametric_index"
     if (bands or halves is not None or parametric_index is not None) and not profiles:
-        raise ValueError(f"{'bands' if bands else 'halves'} need traced profiles (--profiles): "
-                         "the bootstrap draws from them")
-    if parametric_index is not None and halves is not None:
-        raise ValueError("parametric_index re-traces the full set's fit: give no halves")
+        raise ValueError(f"{drawn} need traced profiles (--profiles): the bootstrap draws "
+                         "from them")
+    if parametric_index is not None and (halves is not None or bands):
+        raise ValueError("parametric_index is one draw of the full set's fit: give no halves "
+                         "and no bands")
     model = dict(wall=wall, coat=coat if include_coat else "none", direction=force_direction,
                  coat_along=coat_along, membrane_form=membrane_form,
                  include_membrane=include_membrane, wall_options=wall_options)
