@@ -14,7 +14,11 @@ from endoforce.forces.coat import Coat
 from endoforce.forces.meridian.axis import SCATTER_FLOOR_NM
 from endoforce.forces.meridian.ingest import load_meridians
 from endoforce.forces.meridian.quality import QUALITY_FACTOR
-from endoforce.forces.meridian.surface_fit import surface_scatter_nm
+from endoforce.forces.meridian.surface_fit import (
+    invagination_asymmetry_nm,
+    sector_halves,
+    surface_scatter_nm,
+)
 from endoforce.forces.stage import required_force
 from endoforce.forces.surface_synthetic import (
     SitePose,
@@ -66,7 +70,7 @@ def test_the_surface_scatter_is_the_points_own_noise_whatever_the_shape():
 def test_a_tilted_meshed_pit_gives_its_meridian_depth_and_axis():
     ms = load_meridians([_mesh()])
     mean = ms.mean()
-    # measured: depth 99.993 nm, rms 0.003 nm, asymmetry 0.06 nm
+    # measured: depth 99.993 nm, rms 0.003 nm, asymmetry 0.01 nm (sectors over the invagination)
     assert str(mean.status) == "converged", mean.message
     assert len(ms.halves) == 8
     assert mean.meridian.depth_nm == pytest.approx(100.0, abs=0.05)
@@ -80,7 +84,7 @@ def test_a_tilted_meshed_pit_gives_its_meridian_depth_and_axis():
 def test_a_voxelised_mask_of_the_pit_gives_its_depth_within_a_voxel():
     mask = revolved_mask(R, Z, voxel_nm=2.0, thickness_nm=4.0, pose=POSE)
     mean = load_meridians([mask_points(mask.volume_zyx, mask.voxel_nm, mask.origin_nm)]).mean()
-    # measured: depth 99.83 nm, rms 0.04 nm, asymmetry 0.20 nm, scatter 0.04 nm (2 nm voxels;
+    # measured: depth 99.83 nm, rms 0.04 nm, asymmetry 0.13 nm, scatter 0.04 nm (2 nm voxels;
     # the scatter about the surface: the ridge points' sub-voxel scatter)
     assert str(mean.status) == "converged", mean.message
     assert mean.meridian.depth_nm == pytest.approx(100.0, abs=1.0)
@@ -88,28 +92,45 @@ def test_a_voxelised_mask_of_the_pit_gives_its_depth_within_a_voxel():
 
 
 def test_a_strongly_elliptic_meshed_pit_is_stopped_for_its_asymmetry():
-    """An elliptic pit, 20 to 40 nm across (squash 2.0): its sectors differ by 2.4 nm rms
-    (measured), beyond 3 times its scatter, which is the mesh's own (~0, taken as the 0.5 nm
-    floor) and not the spread of a 45-degree sector across the radii of an ellipse (1.77 nm,
-    which hid the asymmetry before): stopped, and the message says it is the asymmetry."""
+    """An elliptic pit, 20 to 40 nm across (squash 2.0): its sectors' curves lie 8.0 nm rms
+    apart over the invagination (measured), far beyond 3 times its scatter, which is the mesh's
+    own (~0, taken as the 0.5 nm floor) and not the spread of a 45-degree sector across the
+    radii of an ellipse (1.77 nm, which hid the asymmetry before): stopped, and the message
+    says it is the asymmetry."""
     strong = load_meridians([_mesh(squash=2.0)]).mean()
     assert strong.scatter_nm < SCATTER_FLOOR_NM
-    assert strong.asymmetry_nm > QUALITY_FACTOR * SCATTER_FLOOR_NM
+    assert strong.asymmetry_nm > 2.0 * QUALITY_FACTOR * SCATTER_FLOOR_NM
     assert str(strong.status) == "stopped"
     assert "the two sides differ by" in strong.message, strong.message
 
 
-@pytest.mark.xfail(strict=True, reason="known gap: the asymmetry is the rms over the whole "
-                   "surface, so the flat far field and the opposite sectors (which an ellipse "
-                   "matches) dilute it to 1.13 nm (measured), under 3 times the 0.5 nm floor, "
-                   "while over the invagination the sectors a quarter turn apart differ by "
-                   "more (docs/surfaces.md)")
 def test_a_mildly_elliptic_meshed_pit_is_stopped_for_its_asymmetry():
     """20 to 26 nm across (squash 1.3): its radii differ by 6 nm, far beyond what a tomogram
-    resolves, so one axisymmetric meridian does not describe it."""
+    resolves, so one axisymmetric meridian does not describe it. Its sectors' curves, all pairs
+    compared over the invagination (surface_fit.invagination_asymmetry_nm), lie 2.59 nm rms
+    apart (measured; 1.13 nm over the whole surface and opposite sectors, which was not
+    stopped), 1.7 times the limit of 3 times the 0.5 nm floor: the test asks for 1.3 times."""
     mild = load_meridians([_mesh(squash=1.3)]).mean()
-    assert mild.scatter_nm < SCATTER_FLOOR_NM and mild.asymmetry_nm > 1.0
+    assert mild.scatter_nm < SCATTER_FLOOR_NM
+    assert mild.asymmetry_nm > 1.3 * QUALITY_FACTOR * SCATTER_FLOOR_NM
     assert str(mild.status) == "stopped" and "the two sides differ by" in mild.message
+
+
+@pytest.mark.slow
+def test_the_asymmetry_of_3d_points_does_not_depend_on_the_crop():
+    """The 20 x 26 nm pit cropped at 100 and at 300 nm from its axis: the flat far field,
+    which agrees on every side, is left out of the asymmetry (the invagination only, where the
+    curves lie more than surface_fit.INVAGINATION_NM below the far field), so the two agree to
+    0.1 nm (measured 2.568 and 2.545 nm; the whole-surface rms of the axis fit fell from 1.52 to
+    0.71 nm with the larger crop)."""
+    got = []
+    for far_nm in (100.0, 300.0):
+        r, z = u_pit_meridian(depth_nm=100.0, radius_nm=20.0, shoulder_nm=20.0, far_nm=far_nm)
+        pts = _mesh(r, z, squash=1.3)
+        halves, _, _ = sector_halves(pts.xyz_nm, "pit", area_nm2=pts.area_nm2)
+        got.append(invagination_asymmetry_nm(halves))
+    assert got[0] == pytest.approx(got[1], abs=0.1)
+    assert min(got) > QUALITY_FACTOR * SCATTER_FLOOR_NM
 
 
 def test_a_meshed_forward_shape_with_a_neck_gives_back_its_force(tmp_path):

@@ -33,7 +33,7 @@ from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 from scipy.stats import chi2
 
-from endoforce.forces.meridian.axis import N_SECTORS, SiteAxis, fit_site_axis
+from endoforce.forces.meridian.axis import N_SECTORS, SiteAxis, fit_site_axis, resample
 from endoforce.forces.meridian.halves import MeridianHalf
 from endoforce.forces.tracings import ProfileError
 
@@ -45,6 +45,10 @@ LINK_BINS = 1.6
 POLE_RADIUS_NM = 6.0
 #: Fraction of a half's outer points whose mean height is its far-field level.
 FAR_FRACTION = 0.15
+#: The asymmetry compares the sectors' curves where they lie more than this below the far-field
+#: plane (at most half the site's depth), nm: the invagination, whatever the crop
+#: (:func:`invagination_asymmetry_nm`).
+INVAGINATION_NM = 5.0
 #: Points of each local surface patch of :func:`surface_scatter_nm`: enough that a patch is
 #: two-dimensional on a mesh coarse across its meridians and wide against the noise (a patch
 #: chosen as a point's nearest neighbours favours the neighbours whose noise brings them near
@@ -136,6 +140,37 @@ def surface_scatter_nm(xyz_nm: np.ndarray, area_nm2: np.ndarray | None = None, *
     return float(np.sqrt(np.median(rss / chi2.ppf(0.5, k - rank))))
 
 
+def invagination_asymmetry_nm(halves: list[MeridianHalf]) -> float:
+    """How far one axisymmetric meridian describes the sectors' curves ``halves``, nm: the rms
+    distance of every curve's points (resampled along it) deeper than the invagination's
+    threshold (:data:`INVAGINATION_NM`, at most half the deepest curve's depth) to every other
+    curve, all ordered pairs. NaN with fewer than two curves."""
+    curves = [np.column_stack(resample(h.r_nm, h.z_nm)) for h in halves]
+    if len(curves) < 2:
+        return float("nan")
+    below = min(INVAGINATION_NM, 0.5 * max(-float(c[:, 1].min()) for c in curves))
+    d = [polyline_distance_nm(a[a[:, 1] < -below], b)
+         for i, a in enumerate(curves) for j, b in enumerate(curves) if i != j]
+    d = np.concatenate(d)
+    return float(np.sqrt(np.mean(d * d))) if d.size else float("nan")
+
+
+def polyline_distance_nm(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance of each point of ``a`` (rows (r, z)) to the polyline ``b``, nm: to the nearer of
+    the two segments at ``b``'s nearest vertex (exact when ``b`` is resampled finer than its
+    curvature radius)."""
+    if len(a) == 0 or len(b) == 0:
+        return np.empty(0)
+    d, j = cKDTree(b).query(a)
+    if len(b) > 1:
+        for lo in (np.maximum(j - 1, 0), np.minimum(j, len(b) - 2)):
+            seg = b[lo + 1] - b[lo]
+            t = np.clip(np.einsum("ij,ij->i", a - b[lo], seg)
+                        / np.maximum(np.einsum("ij,ij->i", seg, seg), 1e-30), 0.0, 1.0)
+            d = np.minimum(d, np.hypot(*(a - b[lo] - t[:, None] * seg).T))
+    return d
+
+
 def arc_length_guess(rho: np.ndarray, zeta: np.ndarray) -> np.ndarray:
     """Each point's first-guess arc length from the pole along the pooled points (step 1)."""
     cell = np.floor(np.column_stack([rho, zeta]) / BIN_NM).astype(int)
@@ -195,4 +230,4 @@ def read_site_points(surfaces: list[Any], sources: Any, voxel_nm: float | None
         halves, axis, scatter = sector_halves(points.xyz_nm, name, area_nm2=points.area_nm2)
     except ValueError as exc:
         raise ProfileError(f"{name}: {exc}") from exc
-    return name, halves, axis.asymmetry_nm, scatter
+    return name, halves, invagination_asymmetry_nm(halves), scatter
