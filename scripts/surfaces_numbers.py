@@ -11,8 +11,12 @@ docs/surfaces.md holds a generated block between ``<!-- numbers:NAME -->`` and
     its voxel centres; for each: the spread of each 45° sector's points about that sector's
     curve (the scatter before, which grows with the ellipticity), the points' own scatter about
     the surface (``surface_fit.surface_scatter_nm``, what the quality check takes), the
-    asymmetry, the status and the quality flags of the fit; and the sectors a quarter turn
-    apart compared over the invagination alone (the gap of the asymmetry on a mild ellipse).
+    asymmetry (``surface_fit.invagination_asymmetry_nm``: every sector's curve against every
+    other, over the invagination), the status and the quality flags of the fit; and the axis
+    fit's own rms over the whole surface (the asymmetry before, which missed the mild ellipse).
+``crop``
+    the round and the 20 x 26 nm meshes cropped at 100, 150 and 300 nm from the axis: the
+    asymmetry and the axis fit's whole-surface rms (which the far field dilutes).
 
 Usage::
 
@@ -30,21 +34,18 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 PAGE = REPO / "docs" / "surfaces.md"
-#: The invagination, for the diagnostic of the asymmetry: points this far below the far field.
-BELOW_FAR_NM = 5.0
+#: Crops of the meshes of the ``crop`` block: the far field out to this radius, nm.
+CROPS_NM = (100.0, 150.0, 300.0)
 
 
-def _inputs() -> list[tuple[str, Any]]:
-    from endoforce.forces.surface_synthetic import (
-        SitePose,
-        revolved_mask,
-        revolved_mesh,
-        u_pit_meridian,
-    )
-    from endoforce.forces.surfaces import mask_points, mesh_points
+def _meshes(far_nm: float = 150.0):
+    """The pit (its far field to ``far_nm``), its pose and a mesher of it squashed across its
+    axis by ``squash`` and with Gaussian vertex noise."""
+    from endoforce.forces.surface_synthetic import SitePose, revolved_mesh, u_pit_meridian
+    from endoforce.forces.surfaces import mesh_points
 
     pose = SitePose.tilted((12.5, -7.0, 31.0), 25.0, 40.0)
-    r, z = u_pit_meridian(depth_nm=100.0, radius_nm=20.0, shoulder_nm=20.0, far_nm=150.0)
+    r, z = u_pit_meridian(depth_nm=100.0, radius_nm=20.0, shoulder_nm=20.0, far_nm=far_nm)
     mesh = revolved_mesh(r, z, n_phi=64, pose=None)
 
     def meshed(squash: float = 1.0, noise_nm: float = 0.0):
@@ -52,6 +53,14 @@ def _inputs() -> list[tuple[str, Any]]:
         pts = pts + np.random.default_rng(1).normal(0.0, noise_nm, pts.shape)
         return mesh_points(pose.to_world(pts), [mesh.triangles])
 
+    return r, z, pose, meshed
+
+
+def _inputs() -> list[tuple[str, Any]]:
+    from endoforce.forces.surface_synthetic import revolved_mask
+    from endoforce.forces.surfaces import mask_points
+
+    r, z, pose, meshed = _meshes()
     mask = revolved_mask(r, z, voxel_nm=2.0, thickness_nm=4.0, pose=pose)
     return [("mesh, round", meshed()), ("mesh, 20 x 26 nm", meshed(1.3)),
             ("mesh, 20 x 40 nm", meshed(2.0)),
@@ -62,11 +71,11 @@ def _inputs() -> list[tuple[str, Any]]:
                                                 points="voxels"))]
 
 
-def _sector_numbers(points: Any) -> tuple[float, float]:
-    """(the median over sectors of their points' rms distance to their sector's curve, the rms
-    distance of sectors a quarter turn apart over the invagination), nm."""
-    from endoforce.forces.meridian.axis import N_SECTORS, _side_distances
-    from endoforce.forces.meridian.surface_fit import sector_halves
+def _sector_numbers(points: Any) -> tuple[float, float, float]:
+    """(the median over sectors of their points' rms distance to their sector's curve, the
+    asymmetry over the invagination, the axis fit's rms over the whole surface), nm."""
+    from endoforce.forces.meridian.axis import _side_distances
+    from endoforce.forces.meridian.surface_fit import invagination_asymmetry_nm, sector_halves
 
     halves, axis, _ = sector_halves(points.xyz_nm, "site", area_nm2=points.area_nm2)
     rho, zeta, phi = axis.coordinates(points.xyz_nm)
@@ -77,12 +86,7 @@ def _sector_numbers(points: Any) -> tuple[float, float]:
         k = int(h.profile_id.rsplit("sector", 1)[1])
         d = _side_distances(rz[sector == k], np.column_stack([h.r_nm, h.z_nm]), polyline=True)
         spread.append(float(np.sqrt(np.mean(d * d))))
-    deep = zeta < -BELOW_FAR_NM
-    quarter = np.concatenate([
-        _side_distances(rz[deep & (sector == a)], rz[deep & (sector == b)])
-        for k in range(N_SECTORS) for a, b in ((k, (k + 2) % N_SECTORS),
-                                               ((k + 2) % N_SECTORS, k))])
-    return float(np.median(spread)), float(np.sqrt(np.mean(quarter**2)))
+    return float(np.median(spread)), invagination_asymmetry_nm(halves), axis.asymmetry_nm
 
 
 def scatter_rows() -> list[dict[str, Any]]:
@@ -92,28 +96,53 @@ def scatter_rows() -> list[dict[str, Any]]:
     rows = []
     for label, points in _inputs():
         mean = load_meridians([points]).mean()
-        spread, quarter = _sector_numbers(points)
+        spread, asym, whole = _sector_numbers(points)
         flags = quality_flags(mean.asymmetry_nm, mean.scatter_nm, mean.rms_residual_nm,
                               mean.tip_dip_nm, mean.meridian.min_radius_beyond_pole_nm)
         rows.append({"input": label, "spread": spread, "scatter": mean.scatter_nm,
-                     "asym": mean.asymmetry_nm, "quarter": quarter, "status": str(mean.status),
-                     "flags": ", ".join(flags) or "ok"})
+                     "asym": mean.asymmetry_nm, "same": asym, "whole": whole,
+                     "status": str(mean.status), "flags": ", ".join(flags) or "ok"})
     return rows
 
 
 def render_scatter(rows: list[dict[str, Any]]) -> str:
     lines = ["| input | sectors' spread about their curves nm | scatter about the surface nm | "
-             "asymmetry nm | status | quality flags | quarter turn apart, invagination only "
-             "nm |", "|---|---|---|---|---|---|---|"]
+             "asymmetry nm | status | quality flags | axis fit's rms, whole surface nm |",
+             "|---|---|---|---|---|---|---|"]
     for r in rows:
+        if not np.isclose(r["asym"], r["same"], rtol=1e-9, atol=0.0):
+            raise RuntimeError(f"{r['input']}: the fit's asymmetry {r['asym']} is not the "
+                               f"sectors' over the invagination {r['same']}")
         lines.append(f"| {r['input']} | {r['spread']:.2f} | {r['scatter']:.3f} | "
-                     f"{r['asym']:.2f} | {r['status']} | {r['flags']} | {r['quarter']:.2f} |")
+                     f"{r['asym']:.2f} | {r['status']} | {r['flags']} | {r['whole']:.2f} |")
+    return "\n".join(lines)
+
+
+def crop_rows() -> list[dict[str, Any]]:
+    from endoforce.forces.meridian.surface_fit import invagination_asymmetry_nm, sector_halves
+
+    rows = []
+    for far_nm in CROPS_NM:
+        _, _, _, meshed = _meshes(far_nm)
+        for label, squash in (("round", 1.0), ("20 x 26 nm", 1.3)):
+            pts = meshed(squash)
+            halves, axis, _ = sector_halves(pts.xyz_nm, "site", area_nm2=pts.area_nm2)
+            rows.append({"input": f"mesh, {label}", "far": far_nm,
+                         "asym": invagination_asymmetry_nm(halves), "whole": axis.asymmetry_nm})
+    return rows
+
+
+def render_crop(rows: list[dict[str, Any]]) -> str:
+    lines = ["| input | cropped at nm | asymmetry nm | axis fit's rms, whole surface nm |",
+             "|---|---|---|---|"]
+    lines += [f"| {r['input']} | {r['far']:.0f} | {r['asym']:.2f} | {r['whole']:.2f} |"
+              for r in sorted(rows, key=lambda r: (r["input"], r["far"]))]
     return "\n".join(lines)
 
 
 def blocks() -> dict[str, str]:
     """Every generated block of the page."""
-    return {"scatter": render_scatter(scatter_rows())}
+    return {"scatter": render_scatter(scatter_rows()), "crop": render_crop(crop_rows())}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -119,8 +119,8 @@ class MeanMeridian:
         its oriented frame): each half's pole sits at its own depth.
     status : converged; or stopped at the iteration limit or by :func:`quality`.
     n_iterations, elapsed_s : Gauss-Newton steps and seconds the fit took.
-    asymmetry_nm : rms distance between the two sides of the contours after the axis fit (of
-        opposite sectors for 3-D points), nm.
+    asymmetry_nm : rms distance between the two sides of the contours after the axis fit (masks
+        and meshes: :func:`~endoforce.forces.meridian.surface_fit.invagination_asymmetry_nm`), nm.
     scatter_nm : the tracing's own point scatter (median over contours), nm.
     tip_dip_nm : how far the mean meridian dips below its pole, nm (0: the pole is deepest).
     message : what stopped it, in words ("" when converged).

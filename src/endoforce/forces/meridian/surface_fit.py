@@ -13,14 +13,16 @@ N_SECTORS` azimuthal sectors, each of which becomes one half for the fit of
    arc length (a U-shaped tube or a neck is followed along the membrane, not across it).
 2. **One half per sector**: its points in order of that arc length, averaged over
    :data:`BIN_NM` of it (a thick mask's sheet and dense meshes become one ordered curve).
-3. **Quality**: the axis fit's asymmetry (opposite sectors' rms distance), and the points' own
-   scatter about the surface (:func:`surface_scatter_nm`), for
-   :func:`~endoforce.forces.meridian.ingest.quality`.
+3. **Quality**: the asymmetry, every sector's curve against every other over the invagination
+   (:func:`invagination_asymmetry_nm`), and the points' own scatter about the surface
+   (:func:`surface_scatter_nm`), for :func:`~endoforce.forces.meridian.ingest.quality`.
 
 The scatter is measured about the surface itself, not about a sector's curve: a 45-degree
 sector of a pit squashed across its axis spans different radii at one height, so a sector's
 spread about its curve grows with the asymmetry it is the yardstick for, and the asymmetry test
-could not fire on the asymmetry it should catch (the numbers are in docs/surfaces.md).
+could not fire on the asymmetry it should catch (the numbers are in docs/surfaces.md). The
+asymmetry is not the axis fit's own rms over the whole surface, which the flat far field (as
+large as the input is cropped, and alike on every side) dilutes.
 """
 
 from __future__ import annotations
@@ -141,10 +143,13 @@ def surface_scatter_nm(xyz_nm: np.ndarray, area_nm2: np.ndarray | None = None, *
 
 
 def invagination_asymmetry_nm(halves: list[MeridianHalf]) -> float:
-    """How far one axisymmetric meridian describes the sectors' curves ``halves``, nm: the rms
-    distance of every curve's points (resampled along it) deeper than the invagination's
-    threshold (:data:`INVAGINATION_NM`, at most half the deepest curve's depth) to every other
-    curve, all ordered pairs. NaN with fewer than two curves."""
+    """How far one axisymmetric meridian describes the sectors' curves ``halves``, nm
+    (docs/model.md §12.1 "3-D inputs"): the rms distance of every curve's points (resampled
+    every :data:`~endoforce.forces.meridian.axis.RESAMPLE_NM` along it) deeper than
+    :data:`INVAGINATION_NM` below the far-field plane (zeta = 0; at most half the deepest
+    curve's depth) to every other curve's polyline, all ordered pairs: not only opposite
+    sectors, which a site squashed across its axis matches, and not the far field, which agrees
+    on every side and whose extent is the crop's. NaN with fewer than two curves."""
     curves = [np.column_stack(resample(h.r_nm, h.z_nm)) for h in halves]
     if len(curves) < 2:
         return float("nan")
@@ -207,8 +212,9 @@ def surface_sources(sources: Any) -> list[Any]:
 def read_site_points(surfaces: list[Any], sources: Any, voxel_nm: float | None
                      ) -> tuple[str, list[MeridianHalf], float, float]:
     """The sector halves of one site's 3-D points (a mask or mesh file, or
-    :class:`~endoforce.forces.surfaces.SurfacePoints`): its name, the halves, the axis fit's
-    asymmetry and the points' scatter (nm). Errors name the input."""
+    :class:`~endoforce.forces.surfaces.SurfacePoints`): its name, the halves, the
+    asymmetry (:func:`invagination_asymmetry_nm`) and the points' scatter (nm). Errors name the
+    input."""
     from endoforce.forces.surfaces import MASK_SUFFIXES, SurfacePoints, read_surface
 
     items = sources if isinstance(sources, (list, tuple)) else [sources]
