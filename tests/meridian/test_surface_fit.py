@@ -117,6 +117,19 @@ def test_a_mildly_elliptic_meshed_pit_is_stopped_for_its_asymmetry():
 
 
 @pytest.mark.slow
+def test_noisy_round_meshes_stay_converged():
+    """The round pit with 0.5 and 1 nm Gaussian vertex noise: one meridian describes it. Its
+    sectors' curves average their points, so they lie 0.10 and 0.23 nm apart over the
+    invagination (measured), under a quarter of the limit, 3 times the scatter (0.50 and
+    0.98 nm, measured)."""
+    for noise in (0.5, 1.0):
+        mean = load_meridians([_mesh(noise_nm=noise)]).mean()
+        assert str(mean.status) == "converged", mean.message
+        limit = QUALITY_FACTOR * max(mean.scatter_nm, SCATTER_FLOOR_NM)
+        assert mean.asymmetry_nm < 0.25 * limit
+
+
+@pytest.mark.slow
 def test_the_asymmetry_of_3d_points_does_not_depend_on_the_crop():
     """The 20 x 26 nm pit cropped at 100 and at 300 nm from its axis: the flat far field,
     which agrees on every side, is left out of the asymmetry (the invagination only, where the
@@ -166,5 +179,6 @@ def test_a_meshed_forward_shape_with_a_neck_gives_back_its_force(tmp_path):
                                    "--set", "P0=0", "--no-figures", "--out", str(out)])
     assert got.exit_code == 0, got.output
     summary = json.loads((out / "summary.json").read_text())
+    # measured: 0.018 nm (its sectors over the invagination); asked: under a third of 1.5 nm
     assert summary["asymmetry_nm"] < 0.5
     assert summary["F_axial_res_pN"] == pytest.approx(s["F_axial_res_pN"], rel=1e-9)
