@@ -13,14 +13,16 @@ N_SECTORS` azimuthal sectors, each of which becomes one half for the fit of
    arc length (a U-shaped tube or a neck is followed along the membrane, not across it).
 2. **One half per sector**: its points in order of that arc length, averaged over
    :data:`BIN_NM` of it (a thick mask's sheet and dense meshes become one ordered curve).
-3. **Quality**: the axis fit's asymmetry (opposite sectors' rms distance), and the points' own
-   scatter about the surface (:func:`surface_scatter_nm`), for
-   :func:`~endoforce.forces.meridian.ingest.quality`.
+3. **Quality**: the asymmetry, every sector's curve against every other over the invagination
+   (:func:`invagination_asymmetry_nm`), and the points' own scatter about the surface
+   (:func:`surface_scatter_nm`), for :func:`~endoforce.forces.meridian.ingest.quality`.
 
 The scatter is measured about the surface itself, not about a sector's curve: a 45-degree
 sector of a pit squashed across its axis spans different radii at one height, so a sector's
 spread about its curve grows with the asymmetry it is the yardstick for, and the asymmetry test
-could not fire on the asymmetry it should catch (the numbers are in docs/surfaces.md).
+could not fire on the asymmetry it should catch (the numbers are in docs/surfaces.md). The
+asymmetry is not the axis fit's own rms over the whole surface, which the flat far field (as
+large as the input is cropped, and alike on every side) dilutes.
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 from scipy.stats import chi2
 
-from endoforce.forces.meridian.axis import N_SECTORS, SiteAxis, fit_site_axis
+from endoforce.forces.meridian.axis import N_SECTORS, SiteAxis, fit_site_axis, resample
 from endoforce.forces.meridian.halves import MeridianHalf
 from endoforce.forces.tracings import ProfileError
 
@@ -45,6 +47,10 @@ LINK_BINS = 1.6
 POLE_RADIUS_NM = 6.0
 #: Fraction of a half's outer points whose mean height is its far-field level.
 FAR_FRACTION = 0.15
+#: The asymmetry compares the sectors' curves where they lie more than this below the far-field
+#: plane (at most half the site's depth), nm: the invagination, whatever the crop
+#: (:func:`invagination_asymmetry_nm`).
+INVAGINATION_NM = 5.0
 #: Points of each local surface patch of :func:`surface_scatter_nm`: enough that a patch is
 #: two-dimensional on a mesh coarse across its meridians and wide against the noise (a patch
 #: chosen as a point's nearest neighbours favours the neighbours whose noise brings them near
@@ -136,6 +142,40 @@ def surface_scatter_nm(xyz_nm: np.ndarray, area_nm2: np.ndarray | None = None, *
     return float(np.sqrt(np.median(rss / chi2.ppf(0.5, k - rank))))
 
 
+def invagination_asymmetry_nm(halves: list[MeridianHalf]) -> float:
+    """How far one axisymmetric meridian describes the sectors' curves ``halves``, nm
+    (docs/model.md §12.1 "3-D inputs"): the rms distance of every curve's points (resampled
+    every :data:`~endoforce.forces.meridian.axis.RESAMPLE_NM` along it) deeper than
+    :data:`INVAGINATION_NM` below the far-field plane (zeta = 0; at most half the deepest
+    curve's depth) to every other curve's polyline, all ordered pairs: not only opposite
+    sectors, which a site squashed across its axis matches, and not the far field, which agrees
+    on every side and whose extent is the crop's. NaN with fewer than two curves."""
+    curves = [np.column_stack(resample(h.r_nm, h.z_nm)) for h in halves]
+    if len(curves) < 2:
+        return float("nan")
+    below = min(INVAGINATION_NM, 0.5 * max(-float(c[:, 1].min()) for c in curves))
+    d = [polyline_distance_nm(a[a[:, 1] < -below], b)
+         for i, a in enumerate(curves) for j, b in enumerate(curves) if i != j]
+    d = np.concatenate(d)
+    return float(np.sqrt(np.mean(d * d))) if d.size else float("nan")
+
+
+def polyline_distance_nm(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance of each point of ``a`` (rows (r, z)) to the polyline ``b``, nm: to the nearer of
+    the two segments at ``b``'s nearest vertex (exact when ``b`` is resampled finer than its
+    curvature radius)."""
+    if len(a) == 0 or len(b) == 0:
+        return np.empty(0)
+    d, j = cKDTree(b).query(a)
+    if len(b) > 1:
+        for lo in (np.maximum(j - 1, 0), np.minimum(j, len(b) - 2)):
+            seg = b[lo + 1] - b[lo]
+            t = np.clip(np.einsum("ij,ij->i", a - b[lo], seg)
+                        / np.maximum(np.einsum("ij,ij->i", seg, seg), 1e-30), 0.0, 1.0)
+            d = np.minimum(d, np.hypot(*(a - b[lo] - t[:, None] * seg).T))
+    return d
+
+
 def arc_length_guess(rho: np.ndarray, zeta: np.ndarray) -> np.ndarray:
     """Each point's first-guess arc length from the pole along the pooled points (step 1)."""
     cell = np.floor(np.column_stack([rho, zeta]) / BIN_NM).astype(int)
@@ -172,8 +212,9 @@ def surface_sources(sources: Any) -> list[Any]:
 def read_site_points(surfaces: list[Any], sources: Any, voxel_nm: float | None
                      ) -> tuple[str, list[MeridianHalf], float, float]:
     """The sector halves of one site's 3-D points (a mask or mesh file, or
-    :class:`~endoforce.forces.surfaces.SurfacePoints`): its name, the halves, the axis fit's
-    asymmetry and the points' scatter (nm). Errors name the input."""
+    :class:`~endoforce.forces.surfaces.SurfacePoints`): its name, the halves, the
+    asymmetry (:func:`invagination_asymmetry_nm`) and the points' scatter (nm). Errors name the
+    input."""
     from endoforce.forces.surfaces import MASK_SUFFIXES, SurfacePoints, read_surface
 
     items = sources if isinstance(sources, (list, tuple)) else [sources]
@@ -195,4 +236,4 @@ def read_site_points(surfaces: list[Any], sources: Any, voxel_nm: float | None
         halves, axis, scatter = sector_halves(points.xyz_nm, name, area_nm2=points.area_nm2)
     except ValueError as exc:
         raise ProfileError(f"{name}: {exc}") from exc
-    return name, halves, axis.asymmetry_nm, scatter
+    return name, halves, invagination_asymmetry_nm(halves), scatter
