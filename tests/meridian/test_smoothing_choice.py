@@ -70,3 +70,17 @@ def test_a_meridian_that_reaches_the_axis_beyond_its_pole_is_flagged():
     assert quality_flags(*clean, 0.0) == ("crosses the axis",)
     assert "r = -11.1 nm" in quality(*clean, -11.14)
     assert quality_flags(5.0, 0.5, 0.5, 0.0, -1.0) == ("asymmetric", "crosses the axis")
+
+
+def test_a_fit_that_cross_validation_does_not_smooth_is_flagged():
+    """The flag "no smoothing" (PsiFit.unsmoothed: a chosen weight below 10**UNSMOOTHED_DEX of
+    the data/penalty scale on noisy data) is named alone and beside the others; the case
+    itself is tests/meridian/test_stacked.py's slices parallel to a necked axis."""
+    from endoforce.forces.meridian import spline
+    from endoforce.forces.meridian.quality import quality, quality_flags
+
+    clean = (0.4, 0.5, 0.5, 0.0)
+    assert quality_flags(*clean, np.inf, True) == ("no smoothing",)
+    assert "follows the tracing's noise" in quality(*clean, np.inf, True)
+    assert quality_flags(*clean, -1.0, True) == ("crosses the axis", "no smoothing")
+    assert spline.UNSMOOTHED_DEX <= -3.0 and spline.UNSMOOTHED_RMS_NM <= 0.1

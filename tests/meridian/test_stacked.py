@@ -4,6 +4,8 @@ off the axis, the axis tilted out of the slices, with noise, written as IMOD mod
 and read back through the slice axis fit (forces.meridian.slice_axis) and the stacked halves
 (forces.meridian.stacked)."""
 
+import functools
+
 import numpy as np
 import pytest
 from tests.conftest import SHARED_DATA
@@ -158,13 +160,9 @@ def test_tomo14_is_not_a_surface_of_revolution_whichever_way_its_slices_are_read
     assert s["slices_read_as"] == [f"{tomo14}: stacked slices: asked for (slices='stacked')"]
 
 
-@pytest.mark.slow
-def test_stacked_slices_of_a_necked_forward_shape_give_its_neck_and_force(tmp_path):
-    """The coated shape pulled to ~250 nm, with a neck of ~37 nm (as in test_surface_fit), cut
-    at 0..0.8 of its neck radius (planes beyond the neck would cut the bulb apart), axis 3
-    degrees out of the slices. Measured: depth 257.97 vs 258.23 nm, neck 36.80 vs 36.77 nm,
-    F_axial_res -7.33 vs -7.25 pN. (Slices exactly parallel to the axis, or 5 degrees off it,
-    stop: the fit leaves 3.5 and 24.5 nm rms; see docs/model.md §12.1 "Stacked slices".)"""
+@functools.lru_cache(maxsize=1)
+def _necked():
+    """The coated forward shape pulled to ~250 nm (neck ~37 nm), its meridian to r = 300 nm."""
     problem = ForwardProblem(kappa_B=COATED.kappa_B, lambda_far=COATED.sigma, P0=0.0,
                              coat=Coat.from_params(COATED, along="area"),
                              load=ActinLoad(area_nm2=2e3))
@@ -172,7 +170,39 @@ def test_stacked_slices_of_a_necked_forward_shape_give_its_neck_and_force(tmp_pa
                        control="arclength").nearest(250)
     m = sol.meridian
     keep = m.r_nm <= 300.0
-    r, z = m.r_nm[keep], m.z_nm[keep] - m.z_nm[keep][-1]
+    return sol, m.r_nm[keep], m.z_nm[keep] - m.z_nm[keep][-1]
+
+
+@pytest.mark.slow
+def test_slices_parallel_to_a_necked_axis_that_cv_does_not_smooth_are_stopped(tmp_path):
+    """Slices exactly parallel to the axis of the necked shape, noise seed 2: the contour CV's
+    score is flat at small weights and it picks 2e-7 of the data/penalty scale (edf 164, where
+    seed 3 picks ~1e3 of it), so the meridian follows the noise: F_axial_res +20 pN against the
+    imposed -7.25 pN, F_axial -1.8e4 pN. It is reported stopped, "no smoothing", never
+    converged; seed 3 of the same slices converges to the imposed force within 3 %."""
+    sol, r, z = _necked()
+    for seed, status in ((2, "stopped"), (3, "converged")):
+        cs = sliced_contours(r, z, np.linspace(0.0, 0.8, 9) * sol.neck_radius_nm, tilt_deg=0.0,
+                             pose=POSE, spacing_nm=3.0, noise_nm=0.5, seed=seed)
+        run = required_force(COATED, profiles=[_write(cs, tmp_path / f"parallel{seed}.txt")],
+                             voxel_nm=VOXEL_NM, wall="none", coat="full", coat_along="area",
+                             force_direction="normal")
+        s = run.summary()
+        assert s["forces_status"] == status, (seed, s.get("profile_fit_message"))
+        if status == "stopped":
+            assert "no smoothing" in s["profile_fit_message"]
+        else:
+            assert s["F_axial_res_pN"] == pytest.approx(sol.F_axial_pN, rel=0.03)
+
+
+@pytest.mark.slow
+def test_stacked_slices_of_a_necked_forward_shape_give_its_neck_and_force(tmp_path):
+    """The coated shape pulled to ~250 nm, with a neck of ~37 nm (as in test_surface_fit), cut
+    at 0..0.8 of its neck radius (planes beyond the neck would cut the bulb apart), axis 3
+    degrees out of the slices. Measured: depth 257.97 vs 258.23 nm, neck 36.80 vs 36.77 nm,
+    F_axial_res -7.33 vs -7.25 pN. (Slices 5 degrees off the axis stop: the fit leaves 24.5 nm
+    rms; exactly parallel to it, see the test above; docs/model.md §12.1 "Stacked slices".)"""
+    sol, r, z = _necked()
     cs = sliced_contours(r, z, np.linspace(0.0, 0.8, 9) * sol.neck_radius_nm, tilt_deg=3.0,
                          pose=POSE, spacing_nm=3.0, noise_nm=0.5, seed=2)
     path = _write(cs, tmp_path / "necked.txt")

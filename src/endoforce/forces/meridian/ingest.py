@@ -435,7 +435,8 @@ def fit_mean_meridian(halves: Sequence[MeridianHalf], *, weights: Sequence[float
     asym, scatter = site_quality(halves) if asymmetry_nm is None else (asymmetry_nm,
                                                                          scatter_nm)
     dip = max(0.0, float(np.max(z_far[0] - z_far[s_far <= s_end])))
-    message = quality(asym, scatter, fit.rms_nm, dip, meridian.min_radius_beyond_pole_nm)
+    message = quality(asym, scatter, fit.rms_nm, dip, meridian.min_radius_beyond_pole_nm,
+                      fit.unsmoothed)
     if not fit.converged:
         message = (f"the fit stopped after {fit.n_iterations} steps without converging"
                    + (f"; {message}" if message else ""))

@@ -34,14 +34,17 @@ def site_quality(halves: Sequence[MeridianHalf]) -> tuple[float, float]:
 
 
 def quality_problems(asymmetry_nm: float, scatter_nm: float, rms_nm: float,
-                     tip_dip_nm: float, min_r_nm: float = np.inf) -> list[tuple[str, str]]:
+                     tip_dip_nm: float, min_r_nm: float = np.inf, unsmoothed: bool = False
+                     ) -> list[tuple[str, str]]:
     """Why one axisymmetric meridian does not describe a site, as (flag, message) pairs, none
     when it does: the sides' asymmetry ("asymmetric") or the fit's rms residual ("poor fit")
     beyond :data:`QUALITY_FACTOR` times the scatter (at least :data:`SCATTER_FLOOR_NM`), a
     mean that dips below its pole by more than that scatter ("tip dip": a bump on the axis the
     data do not have; the tip is the deepest point), or a mean whose radius ``min_r_nm``
     beyond the pole reaches the axis or crosses it ("crosses the axis": no surface of
-    revolution, and its forces, with their 1/r terms, are no forces)."""
+    revolution, and its forces, with their 1/r terms, are no forces), or a smoothing weight
+    that cross-validation chose negligible on noisy data (``unsmoothed``, "no smoothing": the
+    curve follows the noise, and its forces, from its third derivative, are noise)."""
     floor = max(scatter_nm, SCATTER_FLOOR_NM) if np.isfinite(scatter_nm) else SCATTER_FLOOR_NM
     limit = QUALITY_FACTOR * floor
     problems = []
@@ -65,20 +68,26 @@ def quality_problems(asymmetry_nm: float, scatter_nm: float, rms_nm: float,
                          f"the mean meridian reaches the axis beyond its pole (r = "
                          f"{min_r_nm:.1f} nm): it is no surface of revolution, and its forces "
                          "are not to be trusted (the smoothing does not hold the curve)"))
+    if unsmoothed:
+        problems.append(("no smoothing",
+                         "cross-validation chose no smoothing (a negligible weight on noisy "
+                         "data: its score is flat): the mean meridian follows the tracing's "
+                         "noise, and its forces, from its third derivative, are not pinned"))
     return problems
 
 
 def quality(asymmetry_nm: float, scatter_nm: float, rms_nm: float, tip_dip_nm: float,
-            min_r_nm: float = np.inf) -> str:
+            min_r_nm: float = np.inf, unsmoothed: bool = False) -> str:
     """The messages of :func:`quality_problems` in one line; "" when one meridian describes
     the site."""
     return "; ".join(m for _, m in quality_problems(asymmetry_nm, scatter_nm, rms_nm,
-                                                    tip_dip_nm, min_r_nm))
+                                                    tip_dip_nm, min_r_nm, unsmoothed))
 
 
 def quality_flags(asymmetry_nm: float, scatter_nm: float, rms_nm: float,
-                  tip_dip_nm: float, min_r_nm: float = np.inf) -> tuple[str, ...]:
+                  tip_dip_nm: float, min_r_nm: float = np.inf, unsmoothed: bool = False
+                  ) -> tuple[str, ...]:
     """The short flags of :func:`quality_problems` ("asymmetric", "poor fit", "tip dip",
-    "crosses the axis")."""
+    "crosses the axis", "no smoothing")."""
     return tuple(f for f, _ in quality_problems(asymmetry_nm, scatter_nm, rms_nm, tip_dip_nm,
-                                                min_r_nm))
+                                                min_r_nm, unsmoothed))

@@ -47,14 +47,14 @@ __all__ = [
     "CV_FOLDS", "CV_GRID_DEX", "CV_MIN_CONTOURS", "CV_ONE_STANDARD_ERROR", "DEGREE",
     "KNOT_SPACING_NM", "LAM_SETTLED_DEX", "LM_START", "LOG_LAM_RANGE", "LOG_LAM_START",
     "MIRROR_NM", "PENALTY_ORDER", "SMOOTH_WINDOW_NM", "TAIL_FRACTION", "TAIL_NM", "TOL_GAIN",
-    "TOL_OFFSET_NM", "TOL_PSI", "WARM_GAIN", "WORK_STEP_NM", "PointSet", "PsiFit",
-    "arc_length_guess", "fit_psi", "smoothed", "weighted_median",
+    "TOL_OFFSET_NM", "TOL_PSI", "UNSMOOTHED_DEX", "UNSMOOTHED_RMS_NM", "WARM_GAIN",
+    "WORK_STEP_NM", "PointSet", "PsiFit", "arc_length_guess", "fit_psi", "smoothed",
+    "weighted_median",
 ]
 
 _LOG = logging.getLogger(__name__)
 
-#: Default knot spacing, nm: finer than any membrane feature (radii >~ 10 nm); the penalty, not
-#: the knots, sets the smoothness.
+#: Knot spacing, nm: finer than any membrane feature (radii >~ 10 nm); the penalty sets smoothness.
 KNOT_SPACING_NM = 2.5
 #: Step of the working grid on which r(s), z(s) and the Jacobian are integrated, nm.
 WORK_STEP_NM = 0.25
@@ -65,8 +65,7 @@ TOL_PSI = 1e-6
 TOL_OFFSET_NM = 1e-5
 #: Search range of log10(lam / lam_scale) for GCV.
 LOG_LAM_RANGE = (-9.0, 5.0)
-#: Points beyond the shortest half's arc length plus max(TAIL_NM, TAIL_FRACTION of it) are
-#: left out of the fit (they would only hold the end of the spline).
+#: Points past the shortest half's arc length + max(TAIL_NM, TAIL_FRACTION of it) are left out.
 TAIL_NM = 20.0
 TAIL_FRACTION = 0.1
 #: Warm start: lam = lam_scale * 10**LOG_LAM_START (smooth) until a step gains less than
@@ -84,6 +83,9 @@ LM_START = 1e-9
 LM_MAX = 1e12
 #: lam is held once GCV moves it by less than this (decades) between steps.
 LAM_SETTLED_DEX = 0.05
+#: A noisy fit (rms above UNSMOOTHED_RMS_NM) whose lam is below 10**UNSMOOTHED_DEX lam_scale is
+#: unpenalised: on knots finer than any membrane feature it follows the noise (PsiFit).
+UNSMOOTHED_DEX, UNSMOOTHED_RMS_NM = -3.0, 0.1
 #: From this many contours on, lam is chosen by K-fold cross-validation over contours
 #: (:class:`_ContourCV`) instead of GCV; CV_FOLDS folds, contour k in fold (k mod CV_FOLDS).
 CV_MIN_CONTOURS = 6
@@ -131,6 +133,7 @@ class PsiFit:
     edf : effective degrees of freedom tr(influence matrix).
     rms_nm : weighted rms orthogonal distance of the points to the curve.
     converged, n_iterations : whether the step fell below the tolerances, and after how many.
+    unsmoothed : lam, chosen, is below 10**UNSMOOTHED_DEX of the data/penalty scale on noisy data.
     """
 
     spline: BSpline
@@ -148,6 +151,7 @@ class PsiFit:
     cv: float = float("nan")
     kept: tuple[np.ndarray, ...] = ()  # each half's points in the fit (the tail left out)
     residual_nm: tuple[np.ndarray, ...] = ()  # their signed normal distances to the curve
+    unsmoothed: bool = False
 
 
 
@@ -354,7 +358,6 @@ def _fit_psi(halves: Sequence[PointSet], smoothing: float | None, knot_spacing_n
 
     window = 10.0 + 0.05 * s_model
     mdl, s, psi, d = residuals(theta, s, window)
-    window = 10.0 + 0.05 * s_model
     A, b, dWd, J = normal_equations(mdl, s, psi, d)
     lam_scale = float(np.trace(A[:p, :p]) / max(np.trace(basis.P), 1e-30))
     # Far from the solution the linearised GCV is no guide: a smooth warm start at a fixed lam
@@ -442,4 +445,6 @@ def _fit_psi(halves: Sequence[PointSet], smoothing: float | None, knot_spacing_n
                   smoothing=float(lam), gcv=float(gcv) if smoothing is None else float("nan"),
                   edf=float(edf), rms_nm=float(np.sqrt(w @ (d * d) / n_eff)),
                   converged=converged, n_iterations=n_iter, criterion=criterion,
-                  cv=cv_score, kept=kept, residual_nm=tuple(np.split(d, splits)))
+                  cv=cv_score, kept=kept, residual_nm=tuple(np.split(d, splits)),
+                  unsmoothed=smoothing is None and lam < lam_scale * 10.0 ** UNSMOOTHED_DEX
+                  and float(np.sqrt(w @ (d * d) / n_eff)) > UNSMOOTHED_RMS_NM)
