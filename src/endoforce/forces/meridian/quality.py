@@ -18,6 +18,8 @@ if TYPE_CHECKING:
 #: within this factor of the tracing's own scatter (a noisy curve's distance to another noisy
 #: curve, or to its own fit, is about its scatter: 0.49 and 0.52 nm at 0.5 nm noise).
 QUALITY_FACTOR = 3.0
+#: "no smoothing" applies to a fit through raw points: its rms at least this times their scatter.
+RAW_POINTS_RMS = 0.5
 
 
 def site_quality(halves: Sequence[MeridianHalf]) -> tuple[float, float]:
@@ -44,7 +46,8 @@ def quality_problems(asymmetry_nm: float, scatter_nm: float, rms_nm: float,
     beyond the pole reaches the axis or crosses it ("crosses the axis": no surface of
     revolution, and its forces, with their 1/r terms, are no forces), or a smoothing weight
     that cross-validation chose negligible on noisy data (``unsmoothed``, "no smoothing": the
-    curve follows the noise, and its forces, from its third derivative, are noise)."""
+    curve follows the noise, and its forces, from its third derivative, are noise) for a fit
+    through raw points (rms at least :data:`RAW_POINTS_RMS` of the scatter)."""
     floor = max(scatter_nm, SCATTER_FLOOR_NM) if np.isfinite(scatter_nm) else SCATTER_FLOOR_NM
     limit = QUALITY_FACTOR * floor
     problems = []
@@ -68,7 +71,9 @@ def quality_problems(asymmetry_nm: float, scatter_nm: float, rms_nm: float,
                          f"the mean meridian reaches the axis beyond its pole (r = "
                          f"{min_r_nm:.1f} nm): it is no surface of revolution, and its forces "
                          "are not to be trusted (the smoothing does not hold the curve)"))
-    if unsmoothed:
+    # through raw points (its rms their scatter); averaged inputs, a mesh's sector curves, are
+    # far below their points' scatter and are held by their density, not the weight
+    if unsmoothed and np.isfinite(scatter_nm) and rms_nm > RAW_POINTS_RMS * scatter_nm:
         problems.append(("no smoothing",
                          "cross-validation chose no smoothing (a negligible weight on noisy "
                          "data: its score is flat): the mean meridian follows the tracing's "
