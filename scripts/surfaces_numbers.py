@@ -77,7 +77,7 @@ def _sector_numbers(points: Any) -> tuple[float, float, float]:
     from endoforce.forces.meridian.axis import _side_distances
     from endoforce.forces.meridian.surface_fit import invagination_asymmetry_nm, sector_halves
 
-    halves, axis, _ = sector_halves(points.xyz_nm, "site", area_nm2=points.area_nm2)
+    halves, axis, _, _ = sector_halves(points.xyz_nm, "site", area_nm2=points.area_nm2)
     rho, zeta, phi = axis.coordinates(points.xyz_nm)
     sector = axis.sectors(phi)
     rz = np.column_stack([rho, zeta])
@@ -126,7 +126,7 @@ def crop_rows() -> list[dict[str, Any]]:
         _, _, _, meshed = _meshes(far_nm)
         for label, squash in (("round", 1.0), ("20 x 26 nm", 1.3)):
             pts = meshed(squash)
-            halves, axis, _ = sector_halves(pts.xyz_nm, "site", area_nm2=pts.area_nm2)
+            halves, axis, _, _ = sector_halves(pts.xyz_nm, "site", area_nm2=pts.area_nm2)
             rows.append({"input": f"mesh, {label}", "far": far_nm,
                          "asym": invagination_asymmetry_nm(halves), "whole": axis.asymmetry_nm})
     return rows

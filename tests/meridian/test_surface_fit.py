@@ -60,6 +60,10 @@ def test_the_surface_scatter_is_the_points_own_noise_whatever_the_shape():
     twice = np.concatenate([noisy.xyz_nm, noisy.xyz_nm])
     assert surface_scatter_nm(twice, np.tile(noisy.area_nm2, 2)) == pytest.approx(
         surface_scatter_nm(noisy.xyz_nm, noisy.area_nm2), rel=1e-6)
+    # and the points a sector curve's bin averages count each point once (the curves' scatter)
+    once = sector_halves(noisy.xyz_nm, "pit", area_nm2=noisy.area_nm2)
+    assert sector_halves(twice, "pit", once[1], area_nm2=np.tile(noisy.area_nm2, 2))[3] == \
+        pytest.approx(once[3], rel=1e-9)
     mask = revolved_mask(R, Z, voxel_nm=2.0, thickness_nm=4.0, pose=POSE)
     voxels = mask_points(mask.volume_zyx, mask.voxel_nm, mask.origin_nm, points="voxels")
     assert surface_scatter_nm(voxels.xyz_nm, voxels.area_nm2) == pytest.approx(
@@ -82,13 +86,20 @@ def test_a_tilted_meshed_pit_gives_its_meridian_depth_and_axis():
 
 
 def test_a_voxelised_mask_of_the_pit_gives_its_depth_within_a_voxel():
+    """The mask's mid-surface and its voxel centres (points="voxels", the 4 nm sheet's spread
+    across it as noise): both converged. Measured: depth 99.83 nm, rms 0.04 nm, asymmetry
+    0.13 nm and 0.28 nm; the scatter of their sectors' curves 0.01 and 0.31 nm (their points'
+    about the surface 0.04 and 1.19 nm, over the square root of 8 and 15 points per bin), so
+    the limit is 3 times the 0.5 nm floor for both."""
     mask = revolved_mask(R, Z, voxel_nm=2.0, thickness_nm=4.0, pose=POSE)
     mean = load_meridians([mask_points(mask.volume_zyx, mask.voxel_nm, mask.origin_nm)]).mean()
-    # measured: depth 99.83 nm, rms 0.04 nm, asymmetry 0.13 nm, scatter 0.04 nm (2 nm voxels;
-    # the scatter about the surface: the ridge points' sub-voxel scatter)
     assert str(mean.status) == "converged", mean.message
     assert mean.meridian.depth_nm == pytest.approx(100.0, abs=1.0)
     assert mean.asymmetry_nm < 1.0
+    voxels = load_meridians([mask_points(mask.volume_zyx, mask.voxel_nm, mask.origin_nm,
+                                         points="voxels")]).mean()
+    assert str(voxels.status) == "converged", voxels.message
+    assert voxels.scatter_nm < SCATTER_FLOOR_NM and voxels.asymmetry_nm < 0.5 * limit_nm(voxels)
 
 
 def test_a_strongly_elliptic_meshed_pit_is_stopped_for_its_asymmetry():
@@ -116,17 +127,43 @@ def test_a_mildly_elliptic_meshed_pit_is_stopped_for_its_asymmetry():
     assert str(mild.status) == "stopped" and "the two sides differ by" in mild.message
 
 
+def limit_nm(mean):
+    """The quality check's limit on the asymmetry of ``mean``, as quality.asymmetry_limit_nm."""
+    return QUALITY_FACTOR * max(mean.scatter_nm, SCATTER_FLOOR_NM)
+
+
 @pytest.mark.slow
-def test_noisy_round_meshes_stay_converged():
-    """The round pit with 0.5 and 1 nm Gaussian vertex noise: one meridian describes it. Its
-    sectors' curves average their points, so they lie 0.10 and 0.23 nm apart over the
-    invagination (measured), under a quarter of the limit, 3 times the scatter (0.50 and
-    0.98 nm, measured)."""
+def test_noisy_round_meshes_stay_converged_and_their_curves_scatter_is_their_noise():
+    """The round pit with 0.5 and 1 nm Gaussian vertex noise: one meridian describes it. The
+    yardstick is the scatter of what the asymmetry compares, the sectors' curves, each point of
+    which is the mean of ~32 points (measured): the points' scatter about the surface (0.50
+    and 0.98 nm) over sqrt(points per bin), 0.09 and 0.17 nm. Two independent curves of that
+    noise lie sqrt(2) times it apart: the asymmetry, 0.10 and 0.23 nm (measured), is within
+    25 % of it (a yardstick of the points' scatter would be 5 times off). The limit is then the
+    floor's, 1.5 nm, and the asymmetry under a quarter of it."""
     for noise in (0.5, 1.0):
-        mean = load_meridians([_mesh(noise_nm=noise)]).mean()
+        points = _mesh(noise_nm=noise)
+        mean = load_meridians([points]).mean()
         assert str(mean.status) == "converged", mean.message
-        limit = QUALITY_FACTOR * max(mean.scatter_nm, SCATTER_FLOOR_NM)
-        assert mean.asymmetry_nm < 0.25 * limit
+        assert mean.asymmetry_nm == pytest.approx(np.sqrt(2.0) * mean.scatter_nm, rel=0.25)
+        assert mean.scatter_nm < 0.3 * surface_scatter_nm(points.xyz_nm, points.area_nm2)
+        assert mean.asymmetry_nm < 0.25 * limit_nm(mean)
+
+
+@pytest.mark.slow
+def test_a_noisy_mildly_elliptic_meshed_pit_is_stopped_for_its_asymmetry():
+    """The 20 x 26 nm pit with 0.5 and 1 nm vertex noise: its sectors' curves lie 2.57 and
+    2.52 nm apart (measured), as without noise, and the limit is the floor's, 1.5 nm (the
+    curves' scatter, 0.09 and 0.18 nm, is under it): stopped, for the asymmetry. With the
+    points' own scatter as the yardstick (0.98 nm at 1 nm noise, a limit of 2.95 nm) the noisy
+    one was not flagged asymmetric (it stopped only for the fit's iteration limit)."""
+    for noise in (0.5, 1.0):
+        points = _mesh(squash=1.3, noise_nm=noise)
+        mean = load_meridians([points]).mean()
+        assert str(mean.status) == "stopped" and "the two sides differ by" in mean.message
+        assert mean.asymmetry_nm > 1.3 * limit_nm(mean)
+    assert mean.asymmetry_nm < QUALITY_FACTOR * surface_scatter_nm(points.xyz_nm,
+                                                                   points.area_nm2)
 
 
 @pytest.mark.slow
@@ -140,7 +177,7 @@ def test_the_asymmetry_of_3d_points_does_not_depend_on_the_crop():
     for far_nm in (100.0, 300.0):
         r, z = u_pit_meridian(depth_nm=100.0, radius_nm=20.0, shoulder_nm=20.0, far_nm=far_nm)
         pts = _mesh(r, z, squash=1.3)
-        halves, _, _ = sector_halves(pts.xyz_nm, "pit", area_nm2=pts.area_nm2)
+        halves, _, _, _ = sector_halves(pts.xyz_nm, "pit", area_nm2=pts.area_nm2)
         got.append(invagination_asymmetry_nm(halves))
     assert got[0] == pytest.approx(got[1], abs=0.1)
     assert min(got) > QUALITY_FACTOR * SCATTER_FLOOR_NM
@@ -181,4 +218,6 @@ def test_a_meshed_forward_shape_with_a_neck_gives_back_its_force(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     # measured: 0.018 nm (its sectors over the invagination); asked: under a third of 1.5 nm
     assert summary["asymmetry_nm"] < 0.5
+    assert summary["asymmetry_limit_nm"] == pytest.approx(
+        QUALITY_FACTOR * max(summary["scatter_nm"], SCATTER_FLOOR_NM), rel=1e-12)
     assert summary["F_axial_res_pN"] == pytest.approx(s["F_axial_res_pN"], rel=1e-9)

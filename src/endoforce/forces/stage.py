@@ -29,6 +29,7 @@ from endoforce.forces.bands import (
     meridian_bands,
     parametric_draw,
 )
+from endoforce.forces.meridian.quality import asymmetry_limit_nm
 from endoforce.forces.tracings import ProfileError, TracedProfile
 from endoforce.params import Params
 from endoforce.results import Progress, Status, quiet, worst_status
@@ -116,6 +117,7 @@ class ForcesResult:
                        profile_fit_smoothing_nm2=fit["smoothing_nm2"],
                        profile_s_end_nm=fit["s_end_nm"], asymmetry_nm=fit["asymmetry_nm"],
                        scatter_nm=fit["scatter_nm"], tip_dip_nm=fit["tip_dip_nm"],
+                       asymmetry_limit_nm=asymmetry_limit_nm(fit["scatter_nm"]),
                        profile_fit_message=fit["message"])
         if self.sides:
             for key in SIDE_KEYS:

@@ -121,7 +121,7 @@ class MeanMeridian:
     n_iterations, elapsed_s : Gauss-Newton steps and seconds the fit took.
     asymmetry_nm : rms distance between the two sides of the contours after the axis fit (masks
         and meshes: :func:`~endoforce.forces.meridian.surface_fit.invagination_asymmetry_nm`), nm.
-    scatter_nm : the tracing's own point scatter (median over contours), nm.
+    scatter_nm : of the curves compared (forces.meridian.quality; 3-D points: the sectors'), nm.
     tip_dip_nm : how far the mean meridian dips below its pole, nm (0: the pole is deepest).
     message : what stopped it, in words ("" when converged).
     psi_fit : the spline fit itself (its residuals re-noise the parametric bands, §12.7).

@@ -1,6 +1,9 @@
 """How far one axisymmetric meridian describes a traced site (docs/model.md §12.1 "Quality of
 the fit"): the sides' asymmetry, the fit's rms residual and the tip's dip, each against the
-tracing's own scatter."""
+scatter of the curves compared: a contour tracing's points' own scatter; for 3-D points (masks,
+meshes) that of their sectors' curves, each point of which is the mean of the points in one
+bin, the points' scatter over the square root of the points per bin
+(:func:`~endoforce.forces.meridian.surface_fit.read_site_points`)."""
 
 from __future__ import annotations
 
@@ -37,24 +40,25 @@ def quality_problems(asymmetry_nm: float, scatter_nm: float, rms_nm: float,
                      tip_dip_nm: float, min_r_nm: float = np.inf) -> list[tuple[str, str]]:
     """Why one axisymmetric meridian does not describe a site, as (flag, message) pairs, none
     when it does: the sides' asymmetry ("asymmetric") or the fit's rms residual ("poor fit")
-    beyond :data:`QUALITY_FACTOR` times the scatter (at least :data:`SCATTER_FLOOR_NM`), a
+    beyond :data:`QUALITY_FACTOR` times the scatter ``scatter_nm`` of the curves compared (the
+    module docstring; at least :data:`SCATTER_FLOOR_NM`: :func:`asymmetry_limit_nm`), a
     mean that dips below its pole by more than that scatter ("tip dip": a bump on the axis the
     data do not have; the tip is the deepest point), or a mean whose radius ``min_r_nm``
     beyond the pole reaches the axis or crosses it ("crosses the axis": no surface of
     revolution, and its forces, with their 1/r terms, are no forces)."""
-    floor = max(scatter_nm, SCATTER_FLOOR_NM) if np.isfinite(scatter_nm) else SCATTER_FLOOR_NM
-    limit = QUALITY_FACTOR * floor
+    limit = asymmetry_limit_nm(scatter_nm)
+    floor = limit / QUALITY_FACTOR
     problems = []
     if np.isfinite(asymmetry_nm) and asymmetry_nm > limit:
         problems.append(("asymmetric",
                          f"the two sides differ by {asymmetry_nm:.1f} nm rms after the axis fit, "
-                         f"{asymmetry_nm / floor:.1f}x the tracing's scatter {floor:.2f} nm: one "
+                         f"{asymmetry_nm / floor:.1f}x the curves' scatter {floor:.2f} nm: one "
                          "axisymmetric meridian does not describe this site (see the force of "
                          "each side alone)"))
     if rms_nm > limit:
         problems.append(("poor fit",
                          f"the mean meridian leaves {rms_nm:.1f} nm rms, {rms_nm / floor:.1f}x "
-                         f"the tracing's scatter {floor:.2f} nm: the contours do not share one "
+                         f"the curves' scatter {floor:.2f} nm: the contours do not share one "
                          "meridian (slices off the axis, another site or stage?)"))
     if tip_dip_nm > floor:
         problems.append(("tip dip",
@@ -66,6 +70,17 @@ def quality_problems(asymmetry_nm: float, scatter_nm: float, rms_nm: float,
                          f"{min_r_nm:.1f} nm): it is no surface of revolution, and its forces "
                          "are not to be trusted (the smoothing does not hold the curve)"))
     return problems
+
+
+def asymmetry_limit_nm(scatter_nm: float) -> float:
+    """The largest asymmetry (and rms residual) of a site one meridian describes, nm:
+    :data:`QUALITY_FACTOR` times the scatter of the curves compared, taken as at least
+    :data:`SCATTER_FLOOR_NM` (NaN scatter: the floor). The floor stays for 3-D points, whose
+    curves' scatter is a small fraction of their points' (docs/surfaces.md): what tells the
+    sectors' curves apart below it is not noise but their discretisation (a mask's voxels), and
+    a tomogram resolves no finer."""
+    floor = max(scatter_nm, SCATTER_FLOOR_NM) if np.isfinite(scatter_nm) else SCATTER_FLOOR_NM
+    return QUALITY_FACTOR * floor
 
 
 def quality(asymmetry_nm: float, scatter_nm: float, rms_nm: float, tip_dip_nm: float,

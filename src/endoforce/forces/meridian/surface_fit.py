@@ -66,10 +66,10 @@ QUADRIC_RCOND = 1e-2
 
 def sector_halves(xyz_nm: np.ndarray, source: str, axis: SiteAxis | None = None, *,
                   area_nm2: np.ndarray | None = None
-                  ) -> tuple[list[MeridianHalf], SiteAxis, float]:
-    """The halves of 3-D points of one site (module docstring), its axis and the points' own
-    scatter about the surface (:func:`surface_scatter_nm`, nm); ``area_nm2`` weighs the points
-    of the axis fit and of the scatter.
+                  ) -> tuple[list[MeridianHalf], SiteAxis, float, float]:
+    """The halves of 3-D points of one site (module docstring), its axis, the points' own
+    scatter about the surface (:func:`surface_scatter_nm`, nm) and the points of a curve's bin
+    (:func:`points_per_bin`); ``area_nm2`` weighs the points of the axis fit and of the scatter.
 
     Raises
     ------
@@ -81,7 +81,11 @@ def sector_halves(xyz_nm: np.ndarray, source: str, axis: SiteAxis | None = None,
     rho, zeta, phi = axis.coordinates(p)
     sector = axis.sectors(phi)
     s0 = arc_length_guess(rho, zeta)
-    halves = []
+    # each point's copies (an STL repeats a vertex in every triangle): a bin's mean of n points
+    # whose distinct ones come m times each has the noise of (sum m)^2 / sum m^2 of them
+    _, inv_p, copies = np.unique(p, axis=0, return_inverse=True, return_counts=True)
+    copies = copies[inv_p.ravel()].astype(float)
+    halves, bins = [], []
     for k in range(N_SECTORS):
         ok = (sector == k) & np.isfinite(s0)
         if ok.sum() < 5:
@@ -90,11 +94,31 @@ def sector_halves(xyz_nm: np.ndarray, source: str, axis: SiteAxis | None = None,
         b = np.floor(s / BIN_NM).astype(int)
         _, inv, counts = np.unique(b, return_inverse=True, return_counts=True)
         rb, zb, sb = (np.bincount(inv, v) / counts for v in (r, z, s))
+        bins.append((zb, counts**2 / np.bincount(inv, copies[ok])))
         far = max(1, int(FAR_FRACTION * len(zb)))
         side = "left" if k < N_SECTORS // 2 else "right"
         halves.append(MeridianHalf(f"{source}:sector{k}", side, rb, zb, sb,
                                    float(np.mean(zb[-far:]) - zb[0])))
-    return halves, axis, surface_scatter_nm(p, area_nm2)
+    return halves, axis, surface_scatter_nm(p, area_nm2), points_per_bin(bins)
+
+
+def points_per_bin(bins: list[tuple[np.ndarray, np.ndarray]]) -> float:
+    """The points a sector curve's point averages, as the noise of that mean counts them: the
+    median over every sector's bins in the invagination (:func:`invagination_depth_nm`; the
+    bins the asymmetry compares) of each bin's effective count, ``bins`` (height zeta, count)
+    per sector (docs/model.md §12.1 "3-D inputs"). A bin's mean of n independent points with
+    scatter sigma has the noise sigma / sqrt(n). NaN without bins."""
+    if not bins:
+        return float("nan")
+    below = invagination_depth_nm([z for z, _ in bins])
+    n = np.concatenate([c[z < -below] for z, c in bins])
+    return float(np.median(n)) if n.size else float("nan")
+
+
+def invagination_depth_nm(z_nm: list[np.ndarray]) -> float:
+    """How far below the far-field plane (zeta = 0) the invagination starts, nm:
+    :data:`INVAGINATION_NM`, at most half the deepest of the curves' heights ``z_nm``."""
+    return min(INVAGINATION_NM, 0.5 * max(-float(np.min(z)) for z in z_nm))
 
 
 def surface_scatter_nm(xyz_nm: np.ndarray, area_nm2: np.ndarray | None = None, *,
@@ -153,7 +177,7 @@ def invagination_asymmetry_nm(halves: list[MeridianHalf]) -> float:
     curves = [np.column_stack(resample(h.r_nm, h.z_nm)) for h in halves]
     if len(curves) < 2:
         return float("nan")
-    below = min(INVAGINATION_NM, 0.5 * max(-float(c[:, 1].min()) for c in curves))
+    below = invagination_depth_nm([c[:, 1] for c in curves])
     d = [polyline_distance_nm(a[a[:, 1] < -below], b)
          for i, a in enumerate(curves) for j, b in enumerate(curves) if i != j]
     d = np.concatenate(d)
@@ -233,7 +257,8 @@ def read_site_points(surfaces: list[Any], sources: Any, voxel_nm: float | None
         except ValueError as exc:
             raise ProfileError(f"{name}: {exc}") from exc
     try:
-        halves, axis, scatter = sector_halves(points.xyz_nm, name, area_nm2=points.area_nm2)
+        halves, _, scatter, per_bin = sector_halves(points.xyz_nm, name,
+                                                    area_nm2=points.area_nm2)
     except ValueError as exc:
         raise ProfileError(f"{name}: {exc}") from exc
-    return name, halves, invagination_asymmetry_nm(halves), scatter
+    return name, halves, invagination_asymmetry_nm(halves), scatter / np.sqrt(per_bin)
