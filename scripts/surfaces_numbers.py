@@ -9,11 +9,15 @@ docs/surfaces.md holds a generated block between ``<!-- numbers:NAME -->`` and
     meshed (64 azimuths) round, squashed across its axis (20 x 26 and 20 x 40 nm), with
     Gaussian vertex noise, and voxelised (2 nm voxels, a 4 nm sheet) as its mid-surface and as
     its voxel centres; for each: the spread of each 45° sector's points about that sector's
-    curve (the scatter before, which grows with the ellipticity), the points' own scatter about
-    the surface (``surface_fit.surface_scatter_nm``, what the quality check takes), the
-    asymmetry (``surface_fit.invagination_asymmetry_nm``: every sector's curve against every
-    other, over the invagination), the status and the quality flags of the fit; and the axis
-    fit's own rms over the whole surface (the asymmetry before, which missed the mild ellipse).
+    curve (the scatter first taken, which grows with the ellipticity), the points' own scatter
+    about the surface (``surface_fit.surface_scatter_nm``, the yardstick next taken), the
+    points per bin of the sectors' curves (``surface_fit.points_per_bin``) and the curves'
+    scatter, the points' over its square root (the yardstick now), the asymmetry
+    (``surface_fit.invagination_asymmetry_nm``: every sector's curve against every other, over
+    the invagination), the status and the quality flags of the fit, the flags with the points'
+    scatter as the yardstick; and the axis fit's own rms over the whole surface (the asymmetry
+    first taken, which missed the mild ellipse). The 20 x 26 nm mesh is also given 0.5 and 1 nm
+    of vertex noise.
 ``crop``
     the round and the 20 x 26 nm meshes cropped at 100, 150 and 300 nm from the axis: the
     asymmetry and the axis fit's whole-surface rms (which the far field dilutes).
@@ -66,18 +70,22 @@ def _inputs() -> list[tuple[str, Any]]:
             ("mesh, 20 x 40 nm", meshed(2.0)),
             ("mesh, round, 0.5 nm vertex noise", meshed(noise_nm=0.5)),
             ("mesh, round, 1 nm vertex noise", meshed(noise_nm=1.0)),
+            ("mesh, 20 x 26 nm, 0.5 nm vertex noise", meshed(1.3, 0.5)),
+            ("mesh, 20 x 26 nm, 1 nm vertex noise", meshed(1.3, 1.0)),
             ("mask, mid-surface", mask_points(mask.volume_zyx, 2.0, mask.origin_nm)),
             ("mask, voxel centres", mask_points(mask.volume_zyx, 2.0, mask.origin_nm,
                                                 points="voxels"))]
 
 
-def _sector_numbers(points: Any) -> tuple[float, float, float]:
+def _sector_numbers(points: Any) -> tuple[float, float, float, float, float]:
     """(the median over sectors of their points' rms distance to their sector's curve, the
-    asymmetry over the invagination, the axis fit's rms over the whole surface), nm."""
+    asymmetry over the invagination, the axis fit's rms over the whole surface, the points'
+    scatter about the surface, nm; the points per bin of the sectors' curves)."""
     from endoforce.forces.meridian.axis import _side_distances
     from endoforce.forces.meridian.surface_fit import invagination_asymmetry_nm, sector_halves
 
-    halves, axis, _, _ = sector_halves(points.xyz_nm, "site", area_nm2=points.area_nm2)
+    halves, axis, scatter, per_bin = sector_halves(points.xyz_nm, "site",
+                                                   area_nm2=points.area_nm2)
     rho, zeta, phi = axis.coordinates(points.xyz_nm)
     sector = axis.sectors(phi)
     rz = np.column_stack([rho, zeta])
@@ -86,7 +94,8 @@ def _sector_numbers(points: Any) -> tuple[float, float, float]:
         k = int(h.profile_id.rsplit("sector", 1)[1])
         d = _side_distances(rz[sector == k], np.column_stack([h.r_nm, h.z_nm]), polyline=True)
         spread.append(float(np.sqrt(np.mean(d * d))))
-    return float(np.median(spread)), invagination_asymmetry_nm(halves), axis.asymmetry_nm
+    return (float(np.median(spread)), invagination_asymmetry_nm(halves), axis.asymmetry_nm,
+            scatter, per_bin)
 
 
 def scatter_rows() -> list[dict[str, Any]]:
@@ -96,25 +105,32 @@ def scatter_rows() -> list[dict[str, Any]]:
     rows = []
     for label, points in _inputs():
         mean = load_meridians([points]).mean()
-        spread, asym, whole = _sector_numbers(points)
-        flags = quality_flags(mean.asymmetry_nm, mean.scatter_nm, mean.rms_residual_nm,
-                              mean.tip_dip_nm, mean.meridian.min_radius_beyond_pole_nm)
-        rows.append({"input": label, "spread": spread, "scatter": mean.scatter_nm,
-                     "asym": mean.asymmetry_nm, "same": asym, "whole": whole,
-                     "status": str(mean.status), "flags": ", ".join(flags) or "ok"})
+        spread, asym, whole, scatter, per_bin = _sector_numbers(points)
+        fit = (mean.rms_residual_nm, mean.tip_dip_nm, mean.meridian.min_radius_beyond_pole_nm)
+        flags = quality_flags(mean.asymmetry_nm, mean.scatter_nm, *fit)
+        before = quality_flags(mean.asymmetry_nm, scatter, *fit)
+        rows.append({"input": label, "spread": spread, "scatter": scatter, "per_bin": per_bin,
+                     "curves": mean.scatter_nm, "asym": mean.asymmetry_nm, "same": asym,
+                     "whole": whole, "status": str(mean.status),
+                     "flags": ", ".join(flags) or "ok", "before": ", ".join(before) or "ok"})
     return rows
 
 
 def render_scatter(rows: list[dict[str, Any]]) -> str:
     lines = ["| input | sectors' spread about their curves nm | scatter about the surface nm | "
-             "asymmetry nm | status | quality flags | axis fit's rms, whole surface nm |",
-             "|---|---|---|---|---|---|---|"]
+             "points per bin | curves' scatter nm | asymmetry nm | status | quality flags | "
+             "flags, the points' scatter as yardstick | axis fit's rms, whole surface nm |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if not np.isclose(r["asym"], r["same"], rtol=1e-9, atol=0.0):
             raise RuntimeError(f"{r['input']}: the fit's asymmetry {r['asym']} is not the "
                                f"sectors' over the invagination {r['same']}")
+        if not np.isclose(r["curves"], r["scatter"] / np.sqrt(r["per_bin"]), rtol=1e-9):
+            raise RuntimeError(f"{r['input']}: the fit's scatter {r['curves']} is not the "
+                               "points' over the square root of the points per bin")
         lines.append(f"| {r['input']} | {r['spread']:.2f} | {r['scatter']:.3f} | "
-                     f"{r['asym']:.2f} | {r['status']} | {r['flags']} | {r['whole']:.2f} |")
+                     f"{r['per_bin']:.0f} | {r['curves']:.3f} | {r['asym']:.2f} | "
+                     f"{r['status']} | {r['flags']} | {r['before']} | {r['whole']:.2f} |")
     return "\n".join(lines)
 
 
