@@ -14,8 +14,13 @@ N_SECTORS` azimuthal sectors, each of which becomes one half for the fit of
 2. **One half per sector**: its points in order of that arc length, averaged over
    :data:`BIN_NM` of it (a thick mask's sheet and dense meshes become one ordered curve).
 3. **Quality**: the asymmetry, every sector's curve against every other over the invagination
-   (:func:`invagination_asymmetry_nm`), and the points' own scatter about the surface
-   (:func:`surface_scatter_nm`), for :func:`~endoforce.forces.meridian.ingest.quality`.
+   (:func:`invagination_asymmetry_nm`), and the scatter of those curves, for
+   :func:`~endoforce.forces.meridian.quality.quality`: the points' own scatter about the
+   surface (:func:`surface_scatter_nm`) over the square root of the points a curve's bin
+   averages (:func:`points_per_bin`). The floor of
+   :data:`~endoforce.forces.meridian.axis.SCATTER_FLOOR_NM` stays (quality.asymmetry_limit_nm).
+   The points' scatter itself would be lenient: the curves average it away, and a noisy mildly
+   elliptic mesh passed against it (docs/surfaces.md).
 
 The scatter is measured about the surface itself, not about a sector's curve: a 45-degree
 sector of a pit squashed across its axis spans different radii at one height, so a sector's
@@ -237,7 +242,8 @@ def read_site_points(surfaces: list[Any], sources: Any, voxel_nm: float | None
                      ) -> tuple[str, list[MeridianHalf], float, float]:
     """The sector halves of one site's 3-D points (a mask or mesh file, or
     :class:`~endoforce.forces.surfaces.SurfacePoints`): its name, the halves, the
-    asymmetry (:func:`invagination_asymmetry_nm`) and the points' scatter (nm). Errors name the
+    asymmetry (:func:`invagination_asymmetry_nm`) and the scatter of the halves' curves (nm:
+    the points' :func:`surface_scatter_nm` over sqrt(:func:`points_per_bin`)). Errors name the
     input."""
     from endoforce.forces.surfaces import MASK_SUFFIXES, SurfacePoints, read_surface
 
