@@ -83,7 +83,7 @@ def test_a_fit_that_cross_validation_does_not_smooth_is_flagged():
     assert quality_flags(*clean, np.inf, True) == ("no smoothing",)
     assert "follows the tracing's noise" in quality(*clean, np.inf, True)
     assert quality_flags(*clean, -1.0, True) == ("crosses the axis", "no smoothing")
-    # a fit through averaged points (a mesh's sector curves: rms 0.2 for a scatter of 1 nm)
-    # is held by their density: not flagged
-    assert quality_flags(0.4, 1.0, 0.2, 0.0, np.inf, True) == ()
-    assert spline.UNSMOOTHED_DEX <= -3.0 and spline.UNSMOOTHED_RMS_NM <= 0.1
+
+    assert spline.UNSMOOTHED_DEX <= -3.0
+    # on clean data (a scatter under NOISY_SCATTER_NM: a faceted mesh's curves) it is no problem
+    assert quality_flags(0.4, 0.01, 0.05, 0.0, np.inf, True) == ()

@@ -90,7 +90,9 @@ def test_a_voxelised_mask_of_the_pit_gives_its_depth_within_a_voxel():
     across it as noise): both converged. Measured: depth 99.83 nm, rms 0.04 nm, asymmetry
     0.13 nm and 0.28 nm; the scatter of their sectors' curves 0.01 and 0.31 nm (their points'
     about the surface 0.04 and 1.19 nm, over the square root of 8 and 15 points per bin), so
-    the limit is 3 times the 0.5 nm floor for both."""
+    the limit is 3 times the 0.5 nm floor for both. The voxel centres' sector curves are not
+    smoothed by their cross-validation (F_A 224 pN where the clean mesh gives 1.0, measured):
+    stopped, "no smoothing", not for asymmetry."""
     mask = revolved_mask(R, Z, voxel_nm=2.0, thickness_nm=4.0, pose=POSE)
     mean = load_meridians([mask_points(mask.volume_zyx, mask.voxel_nm, mask.origin_nm)]).mean()
     assert str(mean.status) == "converged", mean.message
@@ -98,7 +100,7 @@ def test_a_voxelised_mask_of_the_pit_gives_its_depth_within_a_voxel():
     assert mean.asymmetry_nm < 1.0
     voxels = load_meridians([mask_points(mask.volume_zyx, mask.voxel_nm, mask.origin_nm,
                                          points="voxels")]).mean()
-    assert str(voxels.status) == "converged", voxels.message
+    assert str(voxels.status) == "stopped" and "no smoothing" in voxels.message, voxels.message
     assert voxels.scatter_nm < SCATTER_FLOOR_NM and voxels.asymmetry_nm < 0.5 * limit_nm(voxels)
 
 
@@ -133,18 +135,22 @@ def limit_nm(mean):
 
 
 @pytest.mark.slow
-def test_noisy_round_meshes_stay_converged_and_their_curves_scatter_is_their_noise():
+def test_noisy_round_meshes_are_symmetric_but_not_smoothed_and_so_stopped():
     """The round pit with 0.5 and 1 nm Gaussian vertex noise: one meridian describes it. The
     yardstick is the scatter of what the asymmetry compares, the sectors' curves, each point of
     which is the mean of ~32 points (measured): the points' scatter about the surface (0.50
     and 0.98 nm) over sqrt(points per bin), 0.09 and 0.17 nm. Two independent curves of that
     noise lie sqrt(2) times it apart: the asymmetry, 0.10 and 0.23 nm (measured), is within
     25 % of it (a yardstick of the points' scatter would be 5 times off). The limit is then the
-    floor's, 1.5 nm, and the asymmetry under a quarter of it."""
+    floor's, 1.5 nm, and the asymmetry under a quarter of it: not asymmetric. But the sectors'
+    cross-validation smooths them not at all (weights 1e-4.7 and 1e-5.0 of the data/penalty
+    scale), and their forces are noise: F_A 37.6 and 76.7 pN, F_axial -181 and -6505 pN, where
+    the clean mesh gives 1.0 and 0.8 pN (measured). They are stopped, "no smoothing"."""
     for noise in (0.5, 1.0):
         points = _mesh(noise_nm=noise)
         mean = load_meridians([points]).mean()
-        assert str(mean.status) == "converged", mean.message
+        assert str(mean.status) == "stopped" and "no smoothing" in mean.message, mean.message
+        assert "the two sides differ by" not in mean.message
         assert mean.asymmetry_nm == pytest.approx(np.sqrt(2.0) * mean.scatter_nm, rel=0.25)
         assert mean.scatter_nm < 0.3 * surface_scatter_nm(points.xyz_nm, points.area_nm2)
         assert mean.asymmetry_nm < 0.25 * limit_nm(mean)

@@ -21,8 +21,9 @@ if TYPE_CHECKING:
 #: within this factor of the tracing's own scatter (a noisy curve's distance to another noisy
 #: curve, or to its own fit, is about its scatter: 0.49 and 0.52 nm at 0.5 nm noise).
 QUALITY_FACTOR = 3.0
-#: "no smoothing" applies to a fit through raw points: its rms at least this times their scatter.
-RAW_POINTS_RMS = 0.5
+#: "no smoothing" is a problem on noisy data: a scatter above this, nm (clean data, a faceted
+#: mesh's curves included, may rightly take no smoothing).
+NOISY_SCATTER_NM = 0.05
 
 
 def site_quality(halves: Sequence[MeridianHalf]) -> tuple[float, float]:
@@ -49,9 +50,9 @@ def quality_problems(asymmetry_nm: float, scatter_nm: float, rms_nm: float,
     data do not have; the tip is the deepest point), or a mean whose radius ``min_r_nm``
     beyond the pole reaches the axis or crosses it ("crosses the axis": no surface of
     revolution, and its forces, with their 1/r terms, are no forces), or a smoothing weight
-    that cross-validation chose negligible on noisy data (``unsmoothed``, "no smoothing": the
-    curve follows the noise, and its forces, from its third derivative, are noise) for a fit
-    through raw points (rms at least :data:`RAW_POINTS_RMS` of the scatter)."""
+    that cross-validation chose negligible (``unsmoothed``) on noisy data (a scatter above
+    :data:`NOISY_SCATTER_NM`; "no smoothing": the
+    curve follows the noise, and its forces, from its third derivative, are noise)."""
     limit = asymmetry_limit_nm(scatter_nm)
     floor = limit / QUALITY_FACTOR
     problems = []
@@ -75,9 +76,7 @@ def quality_problems(asymmetry_nm: float, scatter_nm: float, rms_nm: float,
                          f"the mean meridian reaches the axis beyond its pole (r = "
                          f"{min_r_nm:.1f} nm): it is no surface of revolution, and its forces "
                          "are not to be trusted (the smoothing does not hold the curve)"))
-    # through raw points (its rms their scatter); averaged inputs, a mesh's sector curves, are
-    # far below their points' scatter and are held by their density, not the weight
-    if unsmoothed and np.isfinite(scatter_nm) and rms_nm > RAW_POINTS_RMS * scatter_nm:
+    if unsmoothed and np.isfinite(scatter_nm) and scatter_nm > NOISY_SCATTER_NM:
         problems.append(("no smoothing",
                          "cross-validation chose no smoothing (a negligible weight on noisy "
                          "data: its score is flat): the mean meridian follows the tracing's "

@@ -47,7 +47,7 @@ __all__ = [
     "CV_FOLDS", "CV_GRID_DEX", "CV_MIN_CONTOURS", "CV_ONE_STANDARD_ERROR", "DEGREE",
     "KNOT_SPACING_NM", "LAM_SETTLED_DEX", "LM_START", "LOG_LAM_RANGE", "LOG_LAM_START",
     "MIRROR_NM", "PENALTY_ORDER", "SMOOTH_WINDOW_NM", "TAIL_FRACTION", "TAIL_NM", "TOL_GAIN",
-    "TOL_OFFSET_NM", "TOL_PSI", "UNSMOOTHED_DEX", "UNSMOOTHED_RMS_NM", "WARM_GAIN",
+    "TOL_OFFSET_NM", "TOL_PSI", "UNSMOOTHED_DEX", "WARM_GAIN",
     "WORK_STEP_NM", "PointSet", "PsiFit", "arc_length_guess", "fit_psi", "smoothed",
     "weighted_median",
 ]
@@ -83,9 +83,9 @@ LM_START = 1e-9
 LM_MAX = 1e12
 #: lam is held once GCV moves it by less than this (decades) between steps.
 LAM_SETTLED_DEX = 0.05
-#: A noisy fit (rms above UNSMOOTHED_RMS_NM) whose lam is below 10**UNSMOOTHED_DEX lam_scale is
-#: unpenalised: on knots finer than any membrane feature it follows the noise (PsiFit).
-UNSMOOTHED_DEX, UNSMOOTHED_RMS_NM = -3.0, 0.1
+#: A chosen lam below 10**UNSMOOTHED_DEX lam_scale is no penalty: on knots finer than any
+#: membrane feature the curve follows the data, and on noisy data the noise (PsiFit, quality.py).
+UNSMOOTHED_DEX = -3.0
 #: From this many contours on, lam is chosen by K-fold cross-validation over contours
 #: (:class:`_ContourCV`) instead of GCV; CV_FOLDS folds, contour k in fold (k mod CV_FOLDS).
 CV_MIN_CONTOURS = 6
@@ -133,7 +133,7 @@ class PsiFit:
     edf : effective degrees of freedom tr(influence matrix).
     rms_nm : weighted rms orthogonal distance of the points to the curve.
     converged, n_iterations : whether the step fell below the tolerances, and after how many.
-    unsmoothed : lam, chosen, is below 10**UNSMOOTHED_DEX of the data/penalty scale on noisy data.
+    unsmoothed : lam, chosen, is below 10**UNSMOOTHED_DEX of the data/penalty scale lam_scale.
     """
 
     spline: BSpline
@@ -446,5 +446,4 @@ def _fit_psi(halves: Sequence[PointSet], smoothing: float | None, knot_spacing_n
                   edf=float(edf), rms_nm=float(np.sqrt(w @ (d * d) / n_eff)),
                   converged=converged, n_iterations=n_iter, criterion=criterion,
                   cv=cv_score, kept=kept, residual_nm=tuple(np.split(d, splits)),
-                  unsmoothed=smoothing is None and lam < lam_scale * 10.0 ** UNSMOOTHED_DEX
-                  and float(np.sqrt(w @ (d * d) / n_eff)) > UNSMOOTHED_RMS_NM)
+                  unsmoothed=smoothing is None and lam < lam_scale * 10.0 ** UNSMOOTHED_DEX)
