@@ -105,11 +105,21 @@ def _side_distances(a: np.ndarray, b: np.ndarray, *, polyline: bool = False) -> 
     limit = min(np.quantile(a[:, 0], COMMON_RADIUS_QUANTILE),
                 np.quantile(b[:, 0], COMMON_RADIUS_QUANTILE))
     a, b = a[a[:, 0] <= limit], b[b[:, 0] <= limit]
+    d = polyline_distance_nm(a, b, cap_nm=DISTANCE_CAP_NM, polyline=polyline)
+    return np.minimum(d, DISTANCE_CAP_NM)
+
+
+def polyline_distance_nm(a: np.ndarray, b: np.ndarray, *, cap_nm: float = np.inf,
+                         polyline: bool = True) -> np.ndarray:
+    """Distance of each point of ``a`` to the curve ``b`` (rows (r, z), ``b`` in curve order),
+    nm: to ``b``'s nearest vertex, or with ``polyline`` to the nearer of the two segments at
+    it (exact when ``b`` is resampled finer than its curvature radius); inf for a point whose
+    nearest vertex is farther than ``cap_nm``."""
     if len(a) == 0 or len(b) == 0:
         return np.empty(0)
     from scipy.spatial import cKDTree  # scipy on use: results unpickle without it
 
-    d, j = cKDTree(b).query(a, distance_upper_bound=DISTANCE_CAP_NM)
+    d, j = cKDTree(b).query(a, distance_upper_bound=cap_nm)
     if polyline and len(b) > 1:
         hit = np.isfinite(d)
         jj = j[hit]
@@ -121,7 +131,7 @@ def _side_distances(a: np.ndarray, b: np.ndarray, *, polyline: bool = False) -> 
             foot = p0 + t[:, None] * seg
             best = np.minimum(best, np.hypot(*(a[hit] - foot).T))
         d[hit] = best
-    return np.minimum(d, DISTANCE_CAP_NM)
+    return d
 
 
 # ---------------------------------------------------------------- one contour

@@ -40,7 +40,13 @@ from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 from scipy.stats import chi2
 
-from endoforce.forces.meridian.axis import N_SECTORS, SiteAxis, fit_site_axis, resample
+from endoforce.forces.meridian.axis import (
+    N_SECTORS,
+    SiteAxis,
+    fit_site_axis,
+    polyline_distance_nm,
+    resample,
+)
 from endoforce.forces.meridian.halves import MeridianHalf
 from endoforce.forces.tracings import ProfileError
 
@@ -187,22 +193,6 @@ def invagination_asymmetry_nm(halves: list[MeridianHalf]) -> float:
          for i, a in enumerate(curves) for j, b in enumerate(curves) if i != j]
     d = np.concatenate(d)
     return float(np.sqrt(np.mean(d * d))) if d.size else float("nan")
-
-
-def polyline_distance_nm(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distance of each point of ``a`` (rows (r, z)) to the polyline ``b``, nm: to the nearer of
-    the two segments at ``b``'s nearest vertex (exact when ``b`` is resampled finer than its
-    curvature radius)."""
-    if len(a) == 0 or len(b) == 0:
-        return np.empty(0)
-    d, j = cKDTree(b).query(a)
-    if len(b) > 1:
-        for lo in (np.maximum(j - 1, 0), np.minimum(j, len(b) - 2)):
-            seg = b[lo + 1] - b[lo]
-            t = np.clip(np.einsum("ij,ij->i", a - b[lo], seg)
-                        / np.maximum(np.einsum("ij,ij->i", seg, seg), 1e-30), 0.0, 1.0)
-            d = np.minimum(d, np.hypot(*(a - b[lo] - t[:, None] * seg).T))
-    return d
 
 
 def arc_length_guess(rho: np.ndarray, zeta: np.ndarray) -> np.ndarray:
