@@ -303,20 +303,25 @@ def _balanced(m: Meridian, params: Params, wall: str, wall_result: WallResult | 
         f_W = wall_on_meridian(m, wall_result)
     state = solve_membrane(m, params, f_W, coat=coat, direction=direction, along=along,
                            form=form, membrane=membrane)
-    # int f_A . e_z dA: on a graph over the projected disk, 2 pi r dr, with (f_A . e_z) ds =
-    # (f_A . e_z / cos psi) dr, which is f_A . n dr for the normal force (the paper's eq. 1
-    # quadrature); on any other meridian along s, 2 pi r ds.
-    if not m.is_graph():
-        x, f = m.s_nm, state.f_A_z_mpa
-    elif direction == "normal":
-        x, f = m.r_nm, state.f_A_n_mpa
-    else:
-        x, f = m.r_nm, state.f_A_z_mpa / np.cos(m.psi)
+    x, f = pull_grid(m, state, direction)
     nums = balance_numbers(x, m.r_nm, f)
     if wall == "rigid" and np.isnan(nums.x_W) and nums.F_A_pN > 0:
         # f_A = 0 on the wall by construction: a pull that never turns to a push ends there
         nums = replace(nums, x_W=float(x[np.argmax(wall_result.on_wall)]))
     return wall_result, f_W, state, x, nums
+
+
+def pull_grid(m: Meridian, state: MembraneState, direction: str
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """The grid x and the force f whose integral int f 2 pi r dx is the axial actin force
+    (docs/model.md §6): on a graph over the projected disk, x = r, with (f_A . e_z) ds =
+    (f_A . e_z / cos psi) dr, which is f_A . n dr for the normal force (the paper's eq. 1
+    quadrature); on any other meridian along s, x = s and f = f_A . e_z."""
+    if not m.is_graph():
+        return m.s_nm, state.f_A_z_mpa
+    if direction == "normal":
+        return m.r_nm, state.f_A_n_mpa
+    return m.r_nm, state.f_A_z_mpa / np.cos(m.psi)
 
 
 def _rigid_wall(m: Meridian, params: Params, coat: str, direction: str, along: str,

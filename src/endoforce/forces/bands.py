@@ -19,6 +19,7 @@ Two ways to draw, ``band_method``:
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -31,6 +32,7 @@ from endoforce.forces.bootstrap import BAND_PERCENTILES, bootstrap_draws, percen
 from endoforce.results import Progress, quiet
 
 if TYPE_CHECKING:
+    from endoforce.forces.meridian.edge import PullEdge
     from endoforce.forces.meridian.geometry import Meridian
     from endoforce.forces.meridian.ingest import MeanMeridian, MeridianSet
 
@@ -158,6 +160,17 @@ def envelope_bands(resampled: Bands, parametric: Bands) -> Bands:
     return Bands(bands, samples, resampled.n_draws + parametric.n_draws,
                  resampled.n_failed + parametric.n_failed,
                  (resampled.errors + parametric.errors)[:5], "both", parametric.noise_nm, parts)
+
+
+def with_edge(bands: Bands | None, edge: PullEdge | None) -> Bands | None:
+    """``bands`` with F_A's band reaching down to the pull net of an unresolved push lobe
+    (:mod:`endoforce.forces.meridian.edge`, docs/model.md §12.7 "The pull's edge"): where the
+    fit cannot tell that lobe from the pull's edge, the pull lies between the two."""
+    name = BAND_KEYS["F_A_pN"]
+    if bands is None or edge is None or not edge.unresolved or name not in bands.bands:
+        return bands
+    lo, hi = bands.bands[name]
+    return dataclasses.replace(bands, bands={**bands.bands, name: (min(lo, edge.F_net_pN), hi)})
 
 
 def parametric_draw(loaded: MeridianSet, index: int, seed: int = 0,

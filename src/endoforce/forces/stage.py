@@ -29,7 +29,9 @@ from endoforce.forces.bands import (
     check_band_method,
     meridian_bands,
     parametric_draw,
+    with_edge,
 )
+from endoforce.forces.meridian.edge import PullEdge, balance_edge
 from endoforce.forces.meridian.force_smoothing import smoothing_spread
 from endoforce.forces.meridian.quality import asymmetry_limit_nm
 from endoforce.forces.tracings import ProfileError, TracedProfile
@@ -78,6 +80,7 @@ class ForcesResult:
     elapsed_s: float = 0.0
     sides: dict[str, ForceBalance] = field(default_factory=dict)
     slice_readings: tuple[str, ...] = ()
+    edge: PullEdge | None = None
 
     @property
     def is_graph(self) -> bool:
@@ -129,6 +132,8 @@ class ForcesResult:
             out["sides_depth_nm"] = {k: b.depth_nm for k, b in self.sides.items()}
         if self.bands is not None:
             out.update(self.bands.summary())
+        if self.edge is not None:
+            out.update(self.edge.summary())
         out["params"] = params
         return out
 
@@ -225,13 +230,13 @@ def required_force(params: Params | None = None, *,
                                       "gaussian" else slices, slice_nm, progress, readings)
             graph = graph_profiles(profiles, voxel_nm, selection, profile_fit)
         if profiles and graph is None:
-            balance, fit, band, sides = _meridian_forces(params, profiles, selection, voxel_nm,
-                                                         halves, bands, seed, model, progress,
-                                                         band_method, parametric_index)
+            balance, fit, band, sides, edge = _meridian_forces(
+                params, profiles, selection, voxel_nm, halves, bands, seed, model, progress,
+                band_method, parametric_index)
             return ForcesResult(balance=balance, meridian_fit=fit, bands=band,
                                 profile_files=files, selection=selection, fm_from="spline",
                                 elapsed_s=time.perf_counter() - t0, sides=sides,
-                                slice_readings=tuple(readings))
+                                slice_readings=tuple(readings), edge=edge)
         pset, mean = graph or (None, None)
         if (bands and band_method == "parametric") or parametric_index is not None:
             raise ValueError("band_method 'parametric' re-traces the spline meridian: these "
@@ -303,7 +308,8 @@ def _meridian_forces(params: Params, profiles: Sequence[Any], selection: str | N
                      voxel_nm: float | None, halves: Sequence[int] | None, bands: int,
                      seed: int, model: dict[str, Any], progress: Progress,
                      band_method: str = "both", parametric_index: int | None = None
-                     ) -> tuple[ForceBalance, MeanMeridian, Bands | None, dict[str, ForceBalance]]:
+                     ) -> tuple[ForceBalance, MeanMeridian, Bands | None,
+                                dict[str, ForceBalance], PullEdge | None]:
     """Traced halves of any depth -> the mean meridian (docs/model.md §12.1; a draw ``halves``
     chooses its own smoothing weight, §12.7 "Bands"; or the full fit's parametric draw
     ``parametric_index``) -> its balance, with its bands (:func:`endoforce.forces.bands.
@@ -344,7 +350,8 @@ def _meridian_forces(params: Params, profiles: Sequence[Any], selection: str | N
                               band_method, seed, progress)
     if band is not None and band.n_failed:
         progress(f"bands: {band.n_failed} of {band.n_draws} draws failed ({band.errors[0]})")
-    return balance, mean, band, sides
+    edge = balance_edge(balance, mean.psi_fit)  # docs/model.md §12.7 "The pull's edge"
+    return balance, mean, with_edge(band, edge), sides, edge
 
 
 def _side_balances(loaded: Any, mean: MeanMeridian, params: Params, model: dict[str, Any],
