@@ -26,6 +26,8 @@ Usage::
     nice .venv/bin/python scripts/band_coverage.py --run 1:11 --out /tmp/a.json  # seeds 1-10
     nice .venv/bin/python scripts/band_coverage.py --run 1:21 --method parametric \
         --shape coated:20 --out /tmp/p.json                     # parametric bands, one shape
+    nice .venv/bin/python scripts/band_coverage.py --run 1:21 --method edge --out /tmp/e.json
+                                                  # the pull's edge of each seed, no draws
     .venv/bin/python scripts/band_coverage.py --merge /tmp/a.json /tmp/b.json    # -> the JSON
     .venv/bin/python scripts/band_coverage.py            # rewrite the docs block from the JSON
     .venv/bin/python scripts/band_coverage.py --check    # recompute CHECK_ROWS (and the first
@@ -146,9 +148,28 @@ def seed_row(shape: str, depth: int, sol: Any, seed: int,
                          profiles=_profiles(sol.meridian, N_CONTOURS, NOISE_NM, seed))
     return {"shape": shape, "depth": depth, "seed": seed, "elapsed_s": time.perf_counter() - t0,
             "smoothing_nm2": run.meridian_fit.smoothing, "n_failed": run.bands.n_failed,
+            **edge_of(run),
             **{k: getattr(run.balance, k) for k in KEYS},
             "band": {k: list(run.bands.bands.get(BAND_KEYS[k], (np.nan, np.nan)))
                      for k in KEYS}}
+
+
+def edge_of(run: Any) -> dict[str, Any]:
+    """The pull's edge of a forces run (docs/model.md §12.7 "The pull's edge"): F_A_edge_pN
+    (None where no push lobe past the edge is unresolved) and the lobes compared."""
+    s = run.edge.summary() if run.edge is not None else {}
+    return {k: s.get(k) for k in ("F_A_edge_pN", "F_A_edge_lobe_nm",
+                                  "F_A_edge_response_lobe_nm")}
+
+
+def edge_row(shape: str, depth: int, sol: Any, seed: int) -> dict[str, Any]:
+    """One noise seed's pull's edge alone (no draws): the fit and balance of :func:`seed_row`,
+    for rows stored before the edge was judged (``--edge``)."""
+    from endoforce.forces.stage import required_force
+
+    run = required_force(loop_params()[shape], **INVERSE,
+                         profiles=_profiles(sol.meridian, N_CONTOURS, NOISE_NM, seed))
+    return {"shape": shape, "depth": depth, "seed": seed, **edge_of(run)}
 
 
 def _parametric_run(shape: str, depth: int, sol: Any, seed: int, n_draws: int) -> Any:
@@ -191,6 +212,7 @@ def run_rows(seeds: range, before: bool = False, only: str | None = None,
         out["clean"].append(clean_row(shape, depth, sol))
         for seed in seeds:
             row = (before_row(shape, depth, sol, seed) if before
+                   else edge_row(shape, depth, sol, seed) if method == "edge"
                    else seed_row(shape, depth, sol, seed, method))
             out["seeds"].append(row)
             print(f"{shape} {depth} seed {seed}: {json.dumps(row)}", flush=True)
@@ -204,10 +226,18 @@ def _holds(band: list[float], truth: float) -> bool:
     return bool(band[0] <= truth <= band[1])
 
 
+def _band(row: dict[str, Any], key: str, which: str = "band") -> list[float]:
+    """A row's band of ``key`` as the stage gives it: F_A's reaching down to the pull net of an
+    unresolved push lobe past the pull's edge (:func:`endoforce.forces.bands.with_edge`)."""
+    lo, hi = row[which][key]
+    edge = row.get("F_A_edge_pN") if key == "F_A_pN" else None
+    return [lo if edge is None else min(lo, edge), hi]
+
+
 def _envelope(row: dict[str, Any], key: str) -> list[float]:
     """The band of ``band_method="both"`` from a row's two bands: the lower low, the higher
-    high (:func:`endoforce.forces.bands.envelope_bands`)."""
-    (rlo, rhi), (plo, phi) = row["band"][key], row["parametric_band"][key]
+    high (:func:`endoforce.forces.bands.envelope_bands`), F_A's with the edge (:func:`_band`)."""
+    (rlo, rhi), (plo, phi) = _band(row, key), _band(row, key, "parametric_band")
     return [min(rlo, plo), max(rhi, phi)]
 
 
@@ -239,19 +269,19 @@ def coverage(results: dict[str, Any]) -> list[dict[str, Any]]:
                 "shape": c["shape"], "depth_nm": c["depth_nm"], "neck_nm": c["neck_nm"],
                 "key": k, "truth": truth[k], "clean": c["clean"][k], "counted": counted,
                 "n": len(seeds),
-                "now": float(np.mean([_holds(r["band"][k], truth[k]) for r in seeds])),
+                "now": float(np.mean([_holds(_band(r, k), truth[k]) for r in seeds])),
                 "before": float(np.mean([_holds(r["before_band"][k], truth[k])
                                          for r in before])) if before else np.nan,
                 "n_before": len(before),
-                "width": float(np.median([np.diff(r["band"][k])[0] for r in seeds])),
+                "width": float(np.median([np.diff(_band(r, k))[0] for r in seeds])),
                 "width_before": float(np.median([np.diff(r["before_band"][k])[0]
                                                  for r in before])) if before else np.nan,
-                "parametric": float(np.mean([_holds(r["parametric_band"][k], truth[k])
+                "parametric": float(np.mean([_holds(_band(r, k, "parametric_band"), truth[k])
                                              for r in para])) if para else np.nan,
                 "n_parametric": len(para),
                 "basic": float(np.mean([_holds(_basic(r, k), truth[k]) for r in para]))
                 if para else np.nan,
-                "width_parametric": float(np.median([np.diff(r["parametric_band"][k])[0]
+                "width_parametric": float(np.median([np.diff(_band(r, k, "parametric_band"))[0]
                                                      for r in para])) if para else np.nan,
                 "envelope": float(np.mean([_holds(_envelope(r, k), truth[k]) for r in para]))
                 if para else np.nan,
@@ -306,6 +336,18 @@ def render(results: dict[str, Any]) -> str:
                   f"forces with its bands took {np.median(t):.0f} s (median; "
                   f"{sum(t) / 60:.0f} min for all {len(seeds)}, benchmarks/RESULTS.md)."
                   + (f" Below {100 * MIN_COVERAGE:.0f} %: {short}." if short else "")]
+    judged = [r for r in seeds if "F_A_edge_lobe_nm" in r]
+    if judged:
+        def edges(c: dict[str, Any]) -> str:
+            mine = [r for r in judged if (r["shape"], r["depth"]) == (c["shape"], c["depth"])]
+            with_lobe = sum(r.get("F_A_edge_pN") is not None for r in mine)
+            return f"{c['shape']} {c['depth_nm']:.0f} nm {with_lobe} of {len(mine)}"
+
+        lines += ["", "F_A's bands are the stage's: they reach down to the pull net of the push "
+                      "lobe past the pull's edge where the fit cannot resolve that lobe "
+                      "(`F_A_edge_pN`, docs/model.md §12.7 \"The pull's edge\"; the seeds with "
+                      f"one: {', '.join(edges(c) for c in results['clean'])}); the column "
+                      "before is the draws' alone."]
     para = [r for r in cov if r["n_parametric"]]
     if para:
         ok = [r for r in para if r["parametric"] >= MIN_COVERAGE]
@@ -348,8 +390,13 @@ def check(results: dict[str, Any]) -> int:
         new = seed_row(shape, depth, sols[shape, depth], seed)
         old = next(r for r in results["seeds"]
                    if (r["shape"], r["depth"], r["seed"]) == (shape, depth, seed))
+        if new["F_A_edge_pN"] != old.get("F_A_edge_pN") and not np.isclose(
+                new["F_A_edge_pN"] or np.nan, old.get("F_A_edge_pN") or np.nan,
+                rtol=0.0, atol=CHECK_ABS_PN):
+            bad.append(f"{shape} {depth} seed {seed} F_A_edge_pN: now {new['F_A_edge_pN']}, "
+                       f"the JSON {old.get('F_A_edge_pN')}")
         for k in KEYS:
-            pairs = [(new[k], old[k]), *zip(new["band"][k], old["band"][k], strict=True)]
+            pairs = [(new[k], old[k]), *zip(new["band"][k], _band(old, k), strict=True)]
             if any(not np.isclose(a, b, rtol=0.0, atol=CHECK_ABS_PN) for a, b in pairs):
                 bad.append(f"{shape} {depth} seed {seed} {k}: now {new[k]:.4f} "
                            f"{new['band'][k]}, the JSON {old[k]:.4f} {old['band'][k]}")
@@ -385,8 +432,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--before", metavar="A:B",
                     help="compute the bands before (the full fit's weight) of seeds A to B-1")
     ap.add_argument("--shape", help="with --run or --before: only this shape:depth")
-    ap.add_argument("--method", default="resample", choices=("resample", "parametric"),
-                    help="with --run: how the bands' draws are made (docs/model.md §12.7)")
+    ap.add_argument("--method", default="resample", choices=("resample", "parametric", "edge"),
+                    help="with --run: how the bands' draws are made (docs/model.md §12.7); "
+                    "edge: no draws, the pull's edge of each seed alone")
     ap.add_argument("--out", type=Path, help="the JSON that --run or --before writes")
     ap.add_argument("--merge", nargs="+", type=Path, help="merge --run outputs into the JSON")
     args = ap.parse_args(argv)

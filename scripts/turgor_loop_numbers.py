@@ -37,13 +37,26 @@ def rows() -> list[dict[str, Any]]:
         true = imposed_pull_pN(sol)
         clean = recover(sol, membrane, *CLEAN).balance
         noisy = recover(sol, membrane, *NOISY, seed=1, bands=N_BANDS)
-        errs = np.array([recover(sol, membrane, *NOISY, seed=s).balance.F_A_pN / true - 1
-                         for s in NOISE_SEEDS])
+        seeds = [recover(sol, membrane, *NOISY, seed=s) for s in NOISE_SEEDS]
+        errs = np.array([run.balance.F_A_pN / true - 1 for run in seeds])
+        # the pull's edge of each seed: [F_A_edge, F_A] where the push lobe is unresolved
+        brackets = [(run.edge.F_net_pN, run.balance.F_A_pN) for run in seeds
+                    if run.edge is not None and run.edge.unresolved]
         out.append({"membrane": membrane, "depth": sol.depth_nm, "r_c": sol.contact_radius_nm,
                     "neck": sol.neck_radius_nm, "F": true, "clean": clean.F_A_pN,
                     "clean_r_c": clean.wall.contact_radius_nm, "noisy": noisy.balance.F_A_pN,
-                    "band": noisy.bands.bands["F_A_band_pN"], "errs": errs})
+                    "band": noisy.bands.bands["F_A_band_pN"], "edge": noisy.edge, "errs": errs,
+                    "brackets": brackets})
     return out
+
+
+def _lobe(edge: Any) -> str:
+    """The seed's push lobe past the pull's edge against the fit's response, and the verdict."""
+    if edge is None or not np.isfinite(edge.lobe_nm):
+        return "none"
+    verdict = (f"unresolved, F_A_edge {edge.F_net_pN:.0f} pN" if edge.unresolved
+               else "resolved")
+    return f"{edge.lobe_nm:.1f} / {edge.response_lobe_nm:.1f}, {verdict}"
 
 
 def render(rows: list[dict[str, Any]]) -> str:
@@ -52,8 +65,10 @@ def render(rows: list[dict[str, Any]]) -> str:
 
     lines = ["| membrane | depth nm | contact radius nm (traced) | neck nm | imposed pull pN | "
              "clean: F_A | noisy (seed 1): F_A, 5-95 % band | band holds it | "
-             f"over {len(NOISE_SEEDS)} seeds: median error, range | within 10 % |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "its push lobe past the edge / the smoothing's, nm | "
+             f"over {len(NOISE_SEEDS)} seeds: median error, range | within 10 % | "
+             "unresolved edge: [F_A_edge, F_A] holds it |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lo, hi = r["band"]
         e = r["errs"]
@@ -62,9 +77,10 @@ def render(rows: list[dict[str, Any]]) -> str:
             f"| {r['membrane']} | {r['depth']:.1f} | {r['r_c']:.1f} ({r['clean_r_c']:.1f}) | "
             f"{neck} | {r['F']:.1f} | {r['clean']:.1f} ({pc(r['clean'] / r['F'] - 1)}) | "
             f"{r['noisy']:.1f} ({pc(r['noisy'] / r['F'] - 1)}), [{lo:.0f}, {hi:.0f}] | "
-            f"{'yes' if lo <= r['F'] <= hi else 'no'} | {pc(float(np.median(e)))}, "
-            f"{pc(float(e.min()))} to {pc(float(e.max()))} | "
-            f"{int(np.sum(np.abs(e) <= 0.10))} of {e.size} |")
+            f"{'yes' if lo <= r['F'] <= hi else 'no'} | {_lobe(r['edge'])} | "
+            f"{pc(float(np.median(e)))}, {pc(float(e.min()))} to {pc(float(e.max()))} | "
+            f"{int(np.sum(np.abs(e) <= 0.10))} of {e.size} | "
+            f"{sum(a <= r['F'] <= b for a, b in r['brackets'])} of {len(r['brackets'])} |")
     n_in = sum(int(np.sum(np.abs(r["errs"]) <= 0.10)) for r in rows)
     n_all = sum(r["errs"].size for r in rows)
     lines += ["", f"Over all shapes and seeds the noisy F_A is within 10 % of the imposed pull "

@@ -89,7 +89,11 @@ def test_bands_by_default_take_the_envelope_of_both_methods(tmp_path):
         lo, hi = summary[key]
         (rlo, rhi), (plo, phi) = (summary[key.replace("_pN", f"_{m}_pN")]
                                   for m in ("resample", "parametric"))
-        assert np.isfinite(lo) and (lo, hi) == (min(rlo, plo), max(rhi, phi))
+        # F_A's reaches down to the pull net of an unresolved push lobe (§12.7 "The pull's
+        # edge"; here one that pushes more than the pull pulls: down to 0)
+        edge = summary["F_A_edge_pN"] if key == "F_A_band_pN" else None
+        low = min(rlo, plo) if edge is None else min(rlo, plo, edge)
+        assert np.isfinite(lo) and (lo, hi) == (low, max(rhi, phi))
 
 
 def test_parametric_bands_re_trace_the_fit(tmp_path):

@@ -74,10 +74,19 @@ def test_clean_tracings_recover_the_pull(shapes, membrane, depth):
 def test_noisy_tracings_recover_the_pull_within_ten_percent(shapes, membrane, depth):
     """12 contours, 0.5 nm noise, seed 1. Measured: -1.4, +9.4, +4.3, -1.9, -0.9 %. Over 10
     seeds the spread and the misses are in docs/anydepth.md (scripts/turgor_loop_numbers.py):
-    a seed whose noise moves the first pull-to-push crossing misses by 20-40 %."""
+    a seed whose noise moves the first pull-to-push crossing misses by 20-40 %. On the shallow
+    coated pits the pull's edge brackets the pull (below)."""
     sol = shapes[membrane, depth]
     run = recover(sol, membrane, *NOISY, seed=1)
-    assert run.balance.F_A_pN == pytest.approx(imposed_pull_pN(sol), rel=0.10)
+    true = imposed_pull_pN(sol)
+    assert run.balance.F_A_pN == pytest.approx(true, rel=0.10)
+    if membrane == "coated" and depth <= 20.0:
+        # docs/model.md §12.7 "The pull's edge": the shallow pits' overshoot is the ringing of
+        # the pull's edge, a push lobe narrower than the smoothing's own (measured 8.2 / 9.8 and
+        # 8.4 / 8.9 nm), and the pull net of it lies below the pull (595 and 303 pN): the
+        # band of the stage reaches it (forces.bands.with_edge, tests/meridian/test_edge.py)
+        assert run.edge.unresolved
+        assert run.edge.F_net_pN < true < run.balance.F_A_pN
 
 
 def test_the_shallow_coated_pits_bias_is_the_smoothings(shapes):

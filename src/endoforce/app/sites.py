@@ -41,7 +41,7 @@ SITE_COLUMNS = ("site", "file", "object", "status", "flag", "depth_nm", "neck_ra
                 "F_A_pN", "F_axial_pN", "F_axial_res_pN", "R_W_nm", "peak_pull_mpa", "n_halves",
                 "profile_fit", "profile_fit_rms_nm", "asymmetry_nm", "asymmetry_limit_nm",
                 "scatter_nm", "tip_dip_nm", "bands_method", "F_A_band_lo_pN", "F_A_band_hi_pN",
-                "F_axial_band_lo_pN", "F_axial_band_hi_pN",
+                "F_A_edge_pN", "F_axial_band_lo_pN", "F_axial_band_hi_pN",
                 "F_axial_res_band_lo_pN", "F_axial_res_band_hi_pN",
                 "F_A_sides_lo_pN", "F_A_sides_hi_pN", "F_axial_sides_lo_pN",
                 "F_axial_sides_hi_pN", "F_axial_res_sides_lo_pN", "F_axial_res_sides_hi_pN",
@@ -52,7 +52,8 @@ RANGED = ("F_A", "F_axial", "F_axial_res")
 #: 2: sites run ``endoforce.forces.stage.required_force`` (a graph site gets the paper's balance).
 #: 3: the records hold the quality of the fit (flag, asymmetry, scatter, tip dip, the sides).
 #: 4: and the asymmetry's limit and the bands' method.
-SITE_SCHEMA_VERSION = 4
+#: 5: and the pull net of an unresolved push lobe past the pull's edge (F_A's band reaches it).
+SITE_SCHEMA_VERSION = 5
 #: Site options (``endoforce sites``) -> keywords of :func:`endoforce.forces.stage.required_force`.
 _FORCES_KEYWORDS = {"direction": "force_direction"}
 #: Resolution of sites_force_depth.png (a figure for a paper: 300 dpi at 5 x 3.6 inches).
