@@ -184,6 +184,19 @@ def _tube(noise_nm: float):
     return meshed(noise_nm=noise_nm), imposed
 
 
+def _tube_mask(voxel_nm: float):
+    """The forward tube voxelised in a 4 nm sheet, tilted as the pit (tests/meridian/
+    test_surface_fit.py), its mid-surface; and the imposed force."""
+    from endoforce.forces.surface_synthetic import SitePose, revolved_mask
+    from endoforce.forces.surfaces import mask_points
+    from endoforce.shapes.known import pulled_tube
+
+    r, z, imposed = pulled_tube(BARE.kappa_B, BARE.sigma)
+    mask = revolved_mask(r, z, voxel_nm=voxel_nm, thickness_nm=4.0,
+                         pose=SitePose.tilted((12.5, -7.0, 31.0), 25.0, 40.0))
+    return mask_points(mask.volume_zyx, voxel_nm, mask.origin_nm), imposed
+
+
 def forces_rows() -> list[dict[str, Any]]:
     from endoforce.forces.balance import solve_balance
     from endoforce.forces.meridian.force_smoothing import SPREAD_REASON, smoothing_spread
@@ -196,6 +209,9 @@ def forces_rows() -> list[dict[str, Any]]:
     for noise in (0.0, 0.5, 1.0):
         pts, imposed = _tube(noise)
         cases.append((f"tube, {noise:g} nm vertex noise", pts, imposed))
+    for voxel_nm in (1.0, 2.0):
+        cases.append((f"tube, mask, {voxel_nm:g} nm voxels, mid-surface",
+                      *_tube_mask(voxel_nm)))
     rows = []
     for label, points, imposed in cases:
         ms = load_meridians([points])

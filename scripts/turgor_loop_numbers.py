@@ -8,15 +8,22 @@ bootstrap band); and the spread over NOISE_SEEDS noise seeds (about 2 minutes on
 Block ``closed_loop_weight``: the noisy tracing's weight, and the clean contours fitted at it
 (what the smoothing alone does to F_A, ~30 s).
 
+The bands of every noise seed (the column "over 10 seeds: band holds it") take half an hour, so
+``--bands-run`` stores them in BANDS (one row a shape and seed: F_A, its band, the pull's edge);
+the page counts them, and seed 1's stored row must match the band computed live for the table
+(to CHECK_ABS_PN), or the script fails: a change in the code shows as a stale store.
+
 Usage::
 
     .venv/bin/python scripts/turgor_loop_numbers.py            # rewrite the block
     .venv/bin/python scripts/turgor_loop_numbers.py --check    # exit 1 if the page is stale
+    nice .venv/bin/python scripts/turgor_loop_numbers.py --bands-run   # every seed's bands
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
 from typing import Any
 
@@ -24,6 +31,9 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 PAGE = REPO / "docs" / "anydepth.md"
+BANDS = REPO / "benchmarks" / "turgor_loop_bands.json"
+#: Seed 1's stored band matches the live one to this, pN (the fits are deterministic).
+CHECK_ABS_PN = 1e-3
 #: Noise seeds of the spread, and bootstrap draws of seed 1's band.
 NOISE_SEEDS = range(10)
 N_BANDS = 20
@@ -50,6 +60,46 @@ def rows() -> list[dict[str, Any]]:
     return out
 
 
+def _key(membrane: str, depth_nm: float) -> str:
+    return f"{membrane}:{depth_nm:.1f}"
+
+
+def band_rows() -> list[dict[str, Any]]:
+    """Every shape and noise seed read back with N_BANDS draws of each band method: F_A, its
+    band (the stage's: with the pull's edge) and the edge's F_A_edge_pN (None: resolved)."""
+    from endoforce.app.turgor_loop import NOISY, forward_shapes, recover
+
+    out = []
+    for (membrane, _), sol in forward_shapes().items():
+        for seed in NOISE_SEEDS:
+            run = recover(sol, membrane, *NOISY, seed=seed, bands=N_BANDS)
+            edge = run.edge
+            out.append({"shape": _key(membrane, sol.depth_nm), "seed": seed,
+                        "F_A_pN": run.balance.F_A_pN,
+                        "band": list(run.bands.bands["F_A_band_pN"]),
+                        "F_A_edge_pN": edge.F_net_pN if edge and edge.unresolved else None,
+                        "n_failed": run.bands.n_failed})
+            print(json.dumps(out[-1]), flush=True)
+    return out
+
+
+def stored_bands(rows: list[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
+    """BANDS by shape, each shape's seed 1 checked against the live band of ``rows``."""
+    stored = json.loads(BANDS.read_text())
+    by_shape: dict[str, list[dict[str, Any]]] = {}
+    for r in stored["rows"]:
+        by_shape.setdefault(r["shape"], []).append(r)
+    for r in rows:
+        mine = by_shape.get(_key(r["membrane"], r["depth"]), [])
+        one = next((b for b in mine if b["seed"] == 1), None)
+        live = [r["noisy"], *r["band"]]
+        if one is None or not np.allclose([one["F_A_pN"], *one["band"]], live, rtol=0.0,
+                                          atol=CHECK_ABS_PN):
+            raise SystemExit(f"{BANDS.name}: {r['membrane']} {r['depth']:.1f} nm seed 1 is "
+                             f"stale (stored {one}, live {live}): run --bands-run")
+    return by_shape
+
+
 def _lobe(edge: Any) -> str:
     """The seed's push lobe past the pull's edge against the fit's response, and the verdict."""
     if edge is None or not np.isfinite(edge.lobe_nm):
@@ -57,6 +107,10 @@ def _lobe(edge: Any) -> str:
     verdict = (f"unresolved, F_A_edge {edge.F_net_pN:.0f} pN" if edge.unresolved
                else "resolved")
     return f"{edge.lobe_nm:.1f} / {edge.response_lobe_nm:.1f}, {verdict}"
+
+
+def _held(bands: list[dict[str, Any]], truth: float) -> str:
+    return f"{sum(b['band'][0] <= truth <= b['band'][1] for b in bands)} of {len(bands)}"
 
 
 def render(rows: list[dict[str, Any]]) -> str:
@@ -67,8 +121,9 @@ def render(rows: list[dict[str, Any]]) -> str:
              "clean: F_A | noisy (seed 1): F_A, 5-95 % band | band holds it | "
              "its push lobe past the edge / the smoothing's, nm | "
              f"over {len(NOISE_SEEDS)} seeds: median error, range | within 10 % | "
-             "unresolved edge: [F_A_edge, F_A] holds it |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "unresolved edge: [F_A_edge, F_A] holds it | band holds it |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    bands = stored_bands(rows)
     for r in rows:
         lo, hi = r["band"]
         e = r["errs"]
@@ -80,11 +135,18 @@ def render(rows: list[dict[str, Any]]) -> str:
             f"{'yes' if lo <= r['F'] <= hi else 'no'} | {_lobe(r['edge'])} | "
             f"{pc(float(np.median(e)))}, {pc(float(e.min()))} to {pc(float(e.max()))} | "
             f"{int(np.sum(np.abs(e) <= 0.10))} of {e.size} | "
-            f"{sum(a <= r['F'] <= b for a, b in r['brackets'])} of {len(r['brackets'])} |")
+            f"{sum(a <= r['F'] <= b for a, b in r['brackets'])} of {len(r['brackets'])} | "
+            f"{_held(bands[_key(r['membrane'], r['depth'])], r['F'])} |")
+    held = [b["band"][0] <= r["F"] <= b["band"][1] for r in rows
+            for b in bands[_key(r["membrane"], r["depth"])]]
+    failed = sum(b["n_failed"] for v in bands.values() for b in v)
     n_in = sum(int(np.sum(np.abs(r["errs"]) <= 0.10)) for r in rows)
     n_all = sum(r["errs"].size for r in rows)
     lines += ["", f"Over all shapes and seeds the noisy F_A is within 10 % of the imposed pull "
-              f"in {n_in} of {n_all} tracings."]
+              f"in {n_in} of {n_all} tracings. Its 5-95 % band (the stage's default, "
+              f"{N_BANDS} resampled and {N_BANDS} parametric draws, with the pull's edge) "
+              f"holds the pull in {sum(held)} of {len(held)} ({failed} draws failed; "
+              f"benchmarks/{BANDS.name})."]
     return "\n".join(lines)
 
 
@@ -96,11 +158,12 @@ def weight_rows() -> list[dict[str, Any]]:
 
 
 def render_weight(rows: list[dict[str, Any]]) -> str:
-    from endoforce.app.turgor_loop import FINE_KNOTS_NM
+    from endoforce.forces.meridian.spline import KNOT_SPACING_NM
 
     lines = ["| membrane | depth nm | imposed pull pN | noisy (seed 1): weight nm², F_A | "
              "clean, its own weight: F_A | clean at the noisy weight: F_A | "
-             f"clean, its own weight, knots {FINE_KNOTS_NM:g} nm apart: F_A |",
+             f"clean, its own weight, on the default knots alone ({KNOT_SPACING_NM:g} nm "
+             "apart, not refined): F_A |",
              "|---|---|---|---|---|---|---|"]
     for r in rows:
         def pc(key: str, r: dict[str, Any] = r) -> str:
@@ -108,7 +171,7 @@ def render_weight(rows: list[dict[str, Any]]) -> str:
 
         lines.append(f"| {r['membrane']} | {r['depth']:.1f} | {r['F']:.1f} | "
                      f"{r['lam_nm2']:.3g}, {pc('noisy_pN')} | {pc('clean_cv_pN')} | "
-                     f"{pc('clean_at_lam_pN')} | {pc('clean_fine_knots_pN')} |")
+                     f"{pc('clean_at_lam_pN')} | {pc('clean_default_knots_pN')} |")
     return "\n".join(lines)
 
 
@@ -117,7 +180,13 @@ def main(argv: list[str] | None = None) -> int:
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true", help="exit 1 if the page is stale")
+    ap.add_argument("--bands-run", action="store_true",
+                    help=f"compute every seed's bands into {BANDS.name} (half an hour)")
     args = ap.parse_args(argv)
+    if args.bands_run:
+        BANDS.write_text(json.dumps({"setup": {"noisy": "12 contours, 0.5 nm", "n_bands":
+                                               N_BANDS, "seeds": list(NOISE_SEEDS)},
+                                     "rows": band_rows()}, indent=1) + "\n")
     blocks = {"closed_loop_turgor": render(rows()),
               "closed_loop_weight": render_weight(weight_rows())}
     return update_page(PAGE, blocks, check=args.check, label="docs/anydepth.md")

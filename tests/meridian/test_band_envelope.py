@@ -76,8 +76,12 @@ def test_both_on_a_tracing_draws_what_each_method_draws_alone():
     alone = {m: required_force(bands=2, band_method=m, seed=4, **SPLINE).bands
              for m in ("resample", "parametric")}
     assert [p.method for p in both.parts] == ["resample", "parametric"]
-    for part in both.parts:
-        assert part.bands == alone[part.method].bands
+    for part in both.parts:  # the same draws (F_A's band alone may reach the pull's edge)
+        one = alone[part.method]
+        assert all(np.array_equal(part.samples[k], one.samples[k], equal_nan=True)
+                   for k in part.samples)
+        assert {k: v for k, v in part.bands.items() if k != "F_A_band_pN"} == {
+            k: v for k, v in one.bands.items() if k != "F_A_band_pN"}
     assert both.noise_nm == alone["parametric"].noise_nm > 0
 
 

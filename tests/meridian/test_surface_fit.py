@@ -9,7 +9,7 @@ import pytest
 from typer.testing import CliRunner
 
 from endoforce.app.cli import app
-from endoforce.app.surface_files import write_mesh
+from endoforce.app.surface_files import write_mask_mrc, write_mesh
 from endoforce.forces.coat import Coat
 from endoforce.forces.meridian.axis import SCATTER_FLOOR_NM
 from endoforce.forces.meridian.ingest import load_meridians
@@ -184,6 +184,31 @@ def test_noisy_meshes_give_the_forward_force_or_are_stopped():
     assert "the two sides differ by" not in fit.message
     assert fit.asymmetry_nm == pytest.approx(np.sqrt(2.0) * fit.scatter_nm, rel=0.25)
     assert fit.asymmetry_nm < 0.25 * limit_nm(fit)
+
+
+@pytest.mark.slow
+def test_a_voxelised_mask_of_the_forward_tube_gives_back_its_force_or_is_stopped(tmp_path):
+    """The forward tube (F_axial -7.54 pN imposed) voxelised as MemBrain-seg would give it (a
+    4 nm sheet, tilted), written as MRC and read back by the forces stage from the file. At 1 nm
+    voxels its mid-surface pins the forces: converged, F_A 7.64, F_axial -7.58, F_axial_res
+    -7.54 pN measured, asked within 3 %, 3 % and 1 %. At 2 nm voxels (a sheet two voxels
+    thick) F_axial moves by 1.0 pN with the weight a factor 3.2 either way: stopped, naming
+    the smoothing (its F_axial_res, -7.64 pN, still within 3 %)."""
+    r, z, imposed = pulled_tube(BARE.kappa_B, BARE.sigma)
+    for voxel_nm, converged in ((1.0, True), (2.0, False)):
+        mask = revolved_mask(r, z, voxel_nm=voxel_nm, thickness_nm=4.0, pose=POSE)
+        path = write_mask_mrc(mask, tmp_path / f"tube_{voxel_nm:g}nm.mrc")
+        run = required_force(BARE, profiles=[path], **WALL_FREE)
+        fit, b = run.meridian_fit, run.balance
+        assert b.F_axial_res_pN == pytest.approx(imposed, rel=0.03)
+        if converged:
+            assert str(run.status) == "converged", fit.message
+            assert b.F_A_pN == pytest.approx(-imposed, rel=0.03)
+            assert b.F_axial_pN == pytest.approx(imposed, rel=0.03)
+            assert b.F_axial_res_pN == pytest.approx(imposed, rel=0.01)
+        else:
+            assert str(run.status) == "stopped"
+            assert "the forces depend on the smoothing" in fit.message, fit.message
 
 
 @pytest.mark.slow

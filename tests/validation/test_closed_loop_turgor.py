@@ -3,9 +3,10 @@ at yeast turgor (P0 = 0.5 MPa) lying on the wall beyond their contact radius, tr
 flat membrane on the wall, read back by the forces stage with the rigid wall; the pull F_A
 recovered (endoforce.app.turgor_loop has the shapes, the load and the inverse's model).
 
-The tolerances are the issue's (3 % clean, 10 % from 12 noisy contours) where they hold and
-say where they do not: on the bare 10 nm dimple the pull's edge lies 3 nm from the contact
-line, whose line force a smooth fit spreads over both (+4.5 % clean)."""
+The tolerances are the issue's (3 % clean, 10 % from 12 noisy contours). On the bare 10 nm
+dimple the pull's edge lies 3 nm from the contact line, whose line force the default knots
+(2.5 nm apart) spread over both (+4.5 % clean); clean data that ask for no penalty have their
+knots refined to 1 nm (docs/model.md §12.1 "Knots"), which resolves it."""
 
 from __future__ import annotations
 
@@ -60,14 +61,13 @@ def test_the_shapes_lie_on_the_wall_beyond_their_contact_radius_and_the_deep_one
 
 @pytest.mark.parametrize(("membrane", "depth"), SHAPES)
 def test_clean_tracings_recover_the_pull(shapes, membrane, depth):
-    """4 clean contours. Measured: bare 10 nm +4.53 %; coated 10, 20, 40, 100 nm -0.13,
-    -0.20, -0.07, -0.03 %. Tolerance 3 % (the issue's) on the coated pits, 6 % on the bare
-    dimple (module docstring)."""
+    """4 clean contours. Measured: bare 10 nm -0.01 %; coated 10, 20, 40, 100 nm -0.04,
+    -0.00, -0.00, -0.00 % (on the default knots alone the bare dimple was +4.53 %: module
+    docstring). Tolerance 3 % (the issue's)."""
     sol = shapes[membrane, depth]
     run = recover(sol, membrane, *CLEAN)
     assert str(run.status) == "converged"
-    tol = 0.06 if membrane == "bare" else 0.03
-    assert run.balance.F_A_pN == pytest.approx(imposed_pull_pN(sol), rel=tol)
+    assert run.balance.F_A_pN == pytest.approx(imposed_pull_pN(sol), rel=0.03)
 
 
 @pytest.mark.parametrize(("membrane", "depth"), SHAPES)
@@ -102,12 +102,14 @@ def test_the_shallow_coated_pits_bias_is_the_smoothings(shapes):
     assert w["clean_cv_pN"] == pytest.approx(true, rel=0.01)
 
 
-def test_the_bare_dimples_clean_error_is_the_knots(shapes):
-    """docs/anydepth.md: the clean bare dimple's +4.6 % (12 contours, knots 2.5 nm apart) is the
-    knots' spread of the contact line's force; on knots 1 nm apart -0.1 %. Asked: the issue's 3 %
-    on the fine knots, and the default's error above it (so the claim can fail both ways)."""
+def test_the_bare_dimples_clean_error_was_the_knots(shapes):
+    """docs/anydepth.md, docs/model.md §12.1 "Knots": on the default knots alone (2.5 nm apart)
+    the clean bare dimple's F_A is +4.6 % (12 contours), the knots' spread of the contact line's
+    force; the stage's fit, whose knots clean data that ask for no penalty refine to 1 nm,
+    gives -0.1 %. Asked: the issue's 3 % from the stage's fit, and the default knots' error
+    above it (so the claim can fail both ways)."""
     sol = shapes["bare", 10.0]
     true = imposed_pull_pN(sol)
     w = weight_effect(sol, "bare")
-    assert w["clean_fine_knots_pN"] == pytest.approx(true, rel=0.03)
-    assert w["clean_cv_pN"] / true - 1 > 0.03
+    assert w["clean_cv_pN"] == pytest.approx(true, rel=0.03)
+    assert w["clean_default_knots_pN"] / true - 1 > 0.03

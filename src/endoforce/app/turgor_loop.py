@@ -45,8 +45,6 @@ TARGETS_NM = (5.0, 10.0, 20.0, 30.0, 40.0, 60.0, 80.0, 100.0)
 #: The tracings: clean (4 contours) and noisy (12 contours, 0.5 nm Gaussian noise).
 CLEAN = (4, 0.0)
 NOISY = (12, 0.5)
-#: Knot spacing of the clean fit that resolves the contact line (docs/anydepth.md), nm.
-FINE_KNOTS_NM = 1.0
 
 
 def loop_params(membrane: str) -> Params:
@@ -146,11 +144,14 @@ def traced_set(sol: ShapeSolution, n_contours: int, noise_nm: float,
 def weight_effect(sol: ShapeSolution, membrane: str, seed: int = 1) -> dict[str, float]:
     """What the smoothing alone does to F_A (docs/anydepth.md "The closed loop under turgor"):
     the noisy tracing's cross-validated weight (12 contours, ``seed``) and its F_A, and the
-    clean 12 contours fitted at their own weight, at the noisy tracing's weight, and at their
-    own weight on knots FINE_KNOTS_NM apart, with the forces stage's model of :func:`recover`.
+    clean 12 contours fitted at their own weight (the stage's fit: on clean data that ask for
+    no penalty its knots refined, docs/model.md §12.1 "Knots"), at the noisy tracing's weight,
+    and at their own weight on the default knots alone (KNOT_SPACING_NM apart, not refined),
+    with the forces stage's model of :func:`recover`.
     pN, nm^2."""
     from endoforce.forces.balance import solve_balance
     from endoforce.forces.meridian.ingest import fit_mean_meridian
+    from endoforce.forces.meridian.spline import KNOT_SPACING_NM
 
     params = loop_params(membrane)
     model = {"wall": "rigid", "coat": "full" if membrane == "coated" else "none",
@@ -164,8 +165,8 @@ def weight_effect(sol: ShapeSolution, membrane: str, seed: int = 1) -> dict[str,
     return {"lam_nm2": noisy.smoothing, "noisy_pN": pull(noisy),
             "clean_cv_pN": pull(clean.mean()),
             "clean_at_lam_pN": pull(clean.mean(smoothing=noisy.smoothing)),
-            "clean_fine_knots_pN": pull(fit_mean_meridian(clean.halves,
-                                                          knot_spacing_nm=FINE_KNOTS_NM))}
+            "clean_default_knots_pN": pull(fit_mean_meridian(
+                clean.halves, knot_spacing_nm=KNOT_SPACING_NM))}
 
 
 def seed_errors(sol: ShapeSolution, membrane: str, seeds: range) -> np.ndarray:

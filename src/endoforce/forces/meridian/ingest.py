@@ -54,7 +54,12 @@ from endoforce.forces.meridian.halves import (
     first_crossing,
     split_meridian_halves,
 )
-from endoforce.forces.meridian.quality import QUALITY_FACTOR, quality, site_quality
+from endoforce.forces.meridian.quality import (
+    NOISY_SCATTER_NM,
+    QUALITY_FACTOR,
+    quality,
+    site_quality,
+)
 from endoforce.forces.meridian.screening import (
     MAX_DEPTH_RATIO,
     MIN_HALF_POINTS,
@@ -80,6 +85,7 @@ if TYPE_CHECKING:
 __all__ = [
     "AXIS_LEVELS", "BISECTOR_FRACTION", "CROSSING_BIN_NM", "END_MARGIN_FRACTION", "END_MARGIN_NM",
     "FAR_FIELD_Z_NM", "GRID_STEP_NM", "KNOT_SPACING_POINTS", "MAX_DEPTH_RATIO", "MIN_HALF_POINTS",
+    "REFINED_KNOT_SPACING_NM",
     "MIN_HALVES", "MIN_LENGTH_FRACTION", "N_AXIS_LEVELS", "QUALITY_FACTOR",
     "MeanMeridian", "MeridianHalf", "MeridianSet", "first_crossing", "fit_mean_meridian",
     "load_meridians", "load_profiles", "quality", "site_quality", "split_meridian_halves",
@@ -92,6 +98,10 @@ MIN_HALVES = 2
 GRID_STEP_NM = 0.2
 #: Knots no closer than this many times the median point spacing along a half.
 KNOT_SPACING_POINTS = 1.0
+#: Knots of a fit whose data ask for no penalty (``unsmoothed``), nm: refitted this far apart
+#: (or the points' spacing, if wider), so that the knots no longer smooth what the data resolve
+#: (docs/model.md §12.1 "Knots": the wall's line force 3 nm from a pull's edge).
+REFINED_KNOT_SPACING_NM = 1.0
 #: The mean meridian stops this far (at most this fraction of its extent) short of the arc
 #: length that half of the halves reach (:func:`fit_mean_meridian`).
 END_MARGIN_NM = 30.0
@@ -347,8 +357,11 @@ def fit_mean_meridian(halves: Sequence[MeridianHalf], *, weights: Sequence[float
     chosen for psi''' on a first fit, at ``smoothing`` or by the data, with the noise
     ``scatter_nm``, :func:`~endoforce.forces.meridian.force_smoothing.refit_for_forces`).
     ``knot_spacing_nm``:
-    max(KNOT_SPACING_NM, half the median point spacing) by default (finer knots only add
-    freedom the data cannot fix).
+    max(KNOT_SPACING_NM, the median point spacing) by default (finer knots only add freedom
+    the data cannot fix); where clean data (a scatter up to
+    :data:`~endoforce.forces.meridian.quality.NOISY_SCATTER_NM`) then ask for no penalty (the
+    fit ``unsmoothed``; not for the forces), refitted on knots
+    :data:`REFINED_KNOT_SPACING_NM` apart (or the point spacing, if wider).
     ``min_halves``: fewest halves (1 for the fit of one side alone). ``asymmetry_nm`` and
     ``scatter_nm`` default to the halves' contour axes (:func:`site_quality`); 3-D points,
     whose halves are sectors, give their own.
@@ -365,13 +378,23 @@ def fit_mean_meridian(halves: Sequence[MeridianHalf], *, weights: Sequence[float
                        -1 if h.side == "left" else 1, 1.0 if weights is None else float(w),
                        frames.get(h.frame, -1), h.point_weight)
               for h, w in zip(halves, weights or [1.0] * len(halves), strict=True)]
+    asym, scatter = site_quality(halves) if asymmetry_nm is None else (asymmetry_nm,
+                                                                         scatter_nm)
+    finest = None
     if knot_spacing_nm is None:
-        spacing = np.median(np.concatenate([np.hypot(np.diff(h.r_nm), np.diff(h.z_nm))
-                                            for h in halves]))
-        knot_spacing_nm = max(KNOT_SPACING_NM, KNOT_SPACING_POINTS * float(spacing))
+        spacing = KNOT_SPACING_POINTS * float(np.median(np.concatenate(
+            [np.hypot(np.diff(h.r_nm), np.diff(h.z_nm)) for h in halves])))
+        knot_spacing_nm = max(KNOT_SPACING_NM, spacing)
+        finest = max(REFINED_KNOT_SPACING_NM, spacing)
     forces = criterion == "forces"
     fit = fit_psi(points, smoothing=smoothing, knot_spacing_nm=knot_spacing_nm,
                   criterion=None if forces else criterion)
+    if (not forces and fit.unsmoothed and scatter <= NOISY_SCATTER_NM and finest is not None
+            and finest < knot_spacing_nm):
+        # clean data that ask for no penalty: the knots alone smooth, so they go as fine as
+        # the data fix (docs/model.md §12.1 "Knots")
+        knot_spacing_nm = finest
+        fit = fit_psi(points, knot_spacing_nm=knot_spacing_nm, criterion=criterion)
     w = np.array([p.weight for p in points])
     ends, s_end = _mean_end(fit, halves, w)
     if forces:
@@ -389,8 +412,6 @@ def fit_mean_meridian(halves: Sequence[MeridianHalf], *, weights: Sequence[float
     depth = float(np.average(np.interp(ends, s_far, z_far), weights=w))
     meridian = Meridian.from_psi(s, *psi, z_pole_nm=z_pole, far_field_z_nm=z_pole + depth)
     pole_depths = tuple(-zp for zp in fit.z_pole_nm)
-    asym, scatter = site_quality(halves) if asymmetry_nm is None else (asymmetry_nm,
-                                                                         scatter_nm)
     dip = max(0.0, float(np.max(z_far[0] - z_far[s_far <= s_end])))
     message = quality(asym, scatter, fit.rms_nm, dip, meridian.min_radius_beyond_pole_nm,
                       fit.unsmoothed)
