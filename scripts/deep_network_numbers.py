@@ -20,12 +20,12 @@ of any depth, docs/model.md §12.9), from the code, never typed by hand.
 ``starts``
     the 10 nm site's fit from the linear start (the default) and from the tanh start alone.
 
-The site's fits take minutes, so they are stored in STORE, one JSON file each keyed by its
-inputs (the parameters, the face condition and the site's rounded numbers), like
-``scripts/turgor_network_numbers.py``'s variants: ``--check`` solves the shapes and the forces
-again and reads the fits (failing when an input changed); without ``--check`` a fit whose
-inputs changed is fitted again (``--refit``: every fit). Tomo14's fit (seconds) runs every
-time, ``--check`` too.
+The site's fits take half a minute each, minutes together, so they are stored in STORE, one
+JSON file each keyed by its inputs (the parameters, the face condition and the site's rounded
+numbers), like ``scripts/turgor_network_numbers.py``'s variants: ``--check`` solves the
+shapes and the forces again and reads the fits (failing when an input changed); without
+``--check`` a fit whose inputs changed is fitted again (``--refit``: every fit). Tomo14's fit
+(seconds) runs every time, ``--check`` too.
 
 Usage::
 
@@ -50,7 +50,7 @@ FIGURE = REPO / "docs" / "figures" / "deep_growth_profiles.png"
 TOMO14 = REPO / "tests" / "data" / "actincme" / "Membrane_2018June_Tomo14_Early_Invagination.txt"
 STORE = REPO / "benchmarks" / "deep_network"
 #: Bumped when what a stored fit holds, or how it is made, changes.
-CACHE_VERSION = 1
+CACHE_VERSION = 2
 #: Depths of the site (nm) and the membrane area of its normal pull (nm^2).
 DEPTHS_NM = (10.0, 40.0, 100.0)
 FORCE_AREA_NM2 = 2000.0
@@ -154,7 +154,11 @@ def _fit(site: dict[str, Any], face_condition: str, start: str) -> dict[str, Any
     a fit whose every start fails to solve is "no solution" with the reason."""
     from endoforce.actin.deep_body import DeepOptions
     from endoforce.actin.deep_face import DeepFace
-    from endoforce.inverse.deep import DEEP_MAX_ITERATIONS, invert_deep
+    from endoforce.inverse.deep import (
+        DEEP_MAX_FAILED_ITERATIONS,
+        DEEP_MAX_ITERATIONS,
+        invert_deep,
+    )
     from endoforce.inverse.forward import ForwardFailure
     from endoforce.inverse.gauss_newton import GaussNewtonOptions
     from endoforce.inverse.inversion import InversionOptions
@@ -163,7 +167,8 @@ def _fit(site: dict[str, Any], face_condition: str, start: str) -> dict[str, Any
     face = DeepFace.from_meridian(site["s"], site["r"], site["z"], site["psi"], p.R_A)
     inversion = None if start == "default" else InversionOptions(
         start="tanh", n_basis=20, check_reachability=False,
-        gauss_newton=GaussNewtonOptions(max_iterations=DEEP_MAX_ITERATIONS, irls_rounds=0))
+        gauss_newton=GaussNewtonOptions(max_iterations=DEEP_MAX_ITERATIONS, irls_rounds=0,
+                                        max_failed_iterations=DEEP_MAX_FAILED_ITERATIONS))
     try:
         res = invert_deep(face, site["s"], site["f"], p, s_max_nm=site["s_max"],
                           options=DeepOptions(face=face_condition), inversion=inversion)

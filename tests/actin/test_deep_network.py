@@ -202,3 +202,30 @@ def test_deep_factorisation_solves_the_saddle_system_as_superlu_does(face):
         x = body.factorise(w, a).solve(rhs)
         assert np.max(np.abs(x - exact)) < 1e-10 * np.max(np.abs(exact))
         assert body.factorise(w, a) is body.factorise(w, a)
+
+
+def test_a_warm_path_cut_more_than_allowed_fails_and_one_within_it_is_unchanged():
+    """A warm-started solve whose growth path cuts its step more often than ``warm_max_cuts``
+    fails early, saying so (the deep fit then regrows from no growth, docs/model.md §12.9);
+    a cap the path stays within changes nothing (the same state, bitwise), and a solve from no
+    growth is never capped. On a coarse P2 mesh of the 40 nm pit, q = 8 / (1 + exp((rho -
+    35)/6)) from no growth in one warm jump: its path cuts the step once (measured)."""
+    from endoforce.actin.result import GrowthConvergenceError
+
+    model = DeepGrowthModel(gaussian_pit(40.0), P, DeepOptions(h_face_nm=4.0, h_far_nm=30.0,
+                                                               order=2),
+                            r_nm=np.linspace(0.0, 60.0, 81))
+
+    def q(rho):
+        return 8.0 / (1.0 + np.exp((rho - 35.0) / 6.0))
+    zero = model.solve_fixed(lambda rho: 0.0 * rho)
+    free = model.solve_fixed(q, zero)
+    assert free.failed_steps >= 1
+    within = model.solve_fixed(q, zero, warm_max_cuts=free.failed_steps)
+    assert np.array_equal(within.state.u, free.state.u)
+    assert within.failed_steps == free.failed_steps
+    with pytest.raises(GrowthConvergenceError, match=f"more than the {free.failed_steps - 1} "
+                                                     "allowed"):
+        model.solve_fixed(q, zero, warm_max_cuts=free.failed_steps - 1)
+    cold = model.solve_fixed(q, None, warm_max_cuts=0)
+    assert cold.min_Je == pytest.approx(free.min_Je, rel=1e-6)

@@ -110,11 +110,12 @@ def test_deep_fit_falls_back_to_the_tanh_start_and_keeps_the_better(monkeypatch)
         elapsed_s: float = 1.0
         start: str = field(default="")
 
-    starts = []
+    starts, failed_rules = [], set()
 
     def fake(outcomes):
         def invert(r, f, params, *, forward, options, progress):
             starts.append(options.start)
+            failed_rules.add(options.gauss_newton.max_failed_iterations)
             return outcomes[options.start]
         return invert
     monkeypatch.setattr(deep, "linear_start", lambda model, f: np.ones(model.basis.n))
@@ -130,3 +131,24 @@ def test_deep_fit_falls_back_to_the_tanh_start_and_keeps_the_better(monkeypatch)
     assert starts == ["linear", "tanh"]
     # tanh's E_A 0.6 > DEEP_MAX_E_A: judged stopped, so the linear start's lower E_A is kept
     assert best.E_A == 0.3 and "the better of the linear and the tanh start" in best.message
+    # both starts stop at the first iteration whose solves failed warm and cold
+    assert failed_rules == {deep.DEEP_MAX_FAILED_ITERATIONS}
+
+
+def test_the_deep_fits_solves_hand_their_warm_cut_cap_to_the_forward_model(monkeypatch):
+    """Every solve and growth of the fit's forward model passes DEEP_WARM_MAX_CUTS (which
+    the forward model applies to warm-started paths only, tests/actin/test_deep_network.py)."""
+    from endoforce.actin.options import Stop
+    from endoforce.inverse.deep import DEEP_WARM_MAX_CUTS
+
+    model = _model()
+    seen = []
+    for name in ("solve_fixed", "grow"):
+        real = getattr(model.model, name)
+        monkeypatch.setattr(model.model, name, lambda *a, _real=real, **kw: (
+            seen.append(kw.get("warm_max_cuts")), _real(*a, **kw))[1])
+    state = model.solve_coeffs(np.zeros(model.basis.n))
+    model.solve_coeffs(np.zeros(model.basis.n), state)
+    model.grow(lambda rho: 0.05 + 0.0 * rho, Stop(t=1.0))
+    # the growth's own steps (solve_fixed inside grow) included
+    assert len(seen) >= 4 and set(seen) == {DEEP_WARM_MAX_CUTS}

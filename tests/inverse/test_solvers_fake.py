@@ -138,3 +138,30 @@ def test_on_fit_sees_the_fitted_result_before_its_regrowth():
         assert getattr(early, name) == getattr(res, name)
     for name in ("g", "f_sim_mpa", "f_sim_ref_mpa", "f_target_mpa"):
         assert np.array_equal(getattr(early, name), getattr(res, name))
+
+
+def test_gauss_newton_stops_unreachable_after_the_allowed_failed_iterations():
+    """A forward model that cannot solve past a wall (q above 1.5, where the target needs
+    about 3): with ``max_failed_iterations`` = 1 (the deep fit's) the fit stops at the first
+    iteration whose solve failed from the warm and the cold start, exactly those two failed
+    solves, unreachable and not converged, saying why, at a state inside the wall."""
+    from endoforce.inverse.forward import ForwardFailure
+    from endoforce.inverse.gauss_newton import gauss_newton_fit
+
+    class WallForward(SmoothingForward):
+        failed = 0
+
+        def solve_coeffs(self, coeffs, initial=None):
+            if np.max(self.Phi @ coeffs) > 1.5:
+                self.failed += 1
+                raise ForwardFailure("past the wall")
+            return super().solve_coeffs(coeffs, initial)
+
+    _, c_true, f_target = _synthetic()
+    model = WallForward(R, BASIS)
+    run = gauss_newton_fit(model, f_target, 0.3 * c_true, linear=False,
+                           options=GaussNewtonOptions(max_failed_iterations=1, irls_rounds=0))
+    assert model.failed == 2
+    assert not run.converged and run.unreachable is not None
+    assert "failed from the warm and the cold start in 1 iteration" in run.message
+    assert np.max(BASIS.evaluate(run.coeffs, R)) <= 1.5

@@ -46,9 +46,10 @@ class DeepGrowthModel:
         return np.asarray(q(self.rho_ip), dtype=float) * self.body.depth_ip
 
     # ------------------------------------------------------------------ solves
-    def _path(self, w0: np.ndarray, a0: np.ndarray, a1: np.ndarray, first: float
-              ) -> tuple[np.ndarray, int, int, int]:
-        """Newton along a0 + tau (a1 - a0), tau 0 -> 1: (w, steps, iterations, cuts)."""
+    def _path(self, w0: np.ndarray, a0: np.ndarray, a1: np.ndarray, first: float,
+              max_cuts: int | None = None) -> tuple[np.ndarray, int, int, int]:
+        """Newton along a0 + tau (a1 - a0), tau 0 -> 1: (w, steps, iterations, cuts); it fails
+        when the step is cut below 1e-4 or, given ``max_cuts``, cut more than that often."""
         body = self.body
         tau, dtau, w = 0.0, first, w0
         steps = iterations = cuts = 0
@@ -70,6 +71,10 @@ class DeepGrowthModel:
                 if dtau < 1e-4:
                     raise GrowthConvergenceError(f"Newton failed at tau = {tau:.4g} of the "
                                                  f"growth path (step cut below 1e-4)", None)
+                if max_cuts is not None and cuts > max_cuts:
+                    raise GrowthConvergenceError(f"Newton failed at tau = {tau:.4g} of the "
+                                                 f"growth path (step cut {cuts} times, more "
+                                                 f"than the {max_cuts} allowed)", None)
                 continue
             w, tau = out[0], new
             steps += 1
@@ -78,22 +83,26 @@ class DeepGrowthModel:
                 dtau *= 1.6
         return w, steps, iterations, cuts
 
-    def solve_fixed(self, q: Profile, start: GrowthResult | None = None) -> GrowthResult:
-        """The state at growth amount q(rho), from ``start`` (warm) or from no growth."""
+    def solve_fixed(self, q: Profile, start: GrowthResult | None = None, *,
+                    warm_max_cuts: int | None = None) -> GrowthResult:
+        """The state at growth amount q(rho), from ``start`` (warm) or from no growth;
+        ``warm_max_cuts``: a warm path fails once its step is cut more often (``_path``)."""
         t0 = time.perf_counter()
         a1 = self.amount(q)
         if start is not None and start.state is not None and start.state.model_key == self.key:
-            w0, a0, first = start.state.u, start.state.q, 1.0
+            w0, a0, first, max_cuts = start.state.u, start.state.q, 1.0, warm_max_cuts
         else:
-            w0, a0, first = np.zeros(self.body.ndof), np.zeros_like(a1), 0.25
-        w, steps, its, cuts = self._path(w0, a0, a1, first)
+            w0, a0, first, max_cuts = np.zeros(self.body.ndof), np.zeros_like(a1), 0.25, None
+        w, steps, its, cuts = self._path(w0, a0, a1, first, max_cuts)
         q_grid = np.asarray(q(self.r_nm), dtype=float)
         return self.result(w, a1, q_grid, t=1.0, steps=steps, iterations=its, cuts=cuts,
                            started=t0)
 
-    def grow(self, g: Profile, stop: Stop) -> GrowthResult:
+    def grow(self, g: Profile, stop: Stop, *, warm_max_cuts: int | None = None
+             ) -> GrowthResult:
         """Grow q = t g(rho) from t = 0 until ``stop`` (its t, or its peak pull max(-f_sim),
-        met to 1e-3 by bisection)."""
+        met to 1e-3 by bisection); ``warm_max_cuts`` as :meth:`solve_fixed`'s, for each step
+        from the last."""
         if stop.peak_strain is not None:
             raise ValueError("the deep model stops at t or at a peak pull, not at a strain")
         t_end = stop.t if stop.t is not None else 100.0
@@ -103,7 +112,8 @@ class DeepGrowthModel:
         while True:
             t_new = min(t + dt, t_end)
             try:
-                res = self.solve_fixed(lambda rho, tt=t_new: tt * np.asarray(g(rho)), last)
+                res = self.solve_fixed(lambda rho, tt=t_new: tt * np.asarray(g(rho)), last,
+                                       warm_max_cuts=warm_max_cuts)
             except GrowthConvergenceError as exc:
                 raise GrowthConvergenceError(f"growth failed at t = {t_new:.3g}: {exc}",
                                              last) from exc
@@ -120,7 +130,8 @@ class DeepGrowthModel:
                 break
             mid = 0.5 * (lo + hi)
             mid_res = self.solve_fixed(lambda rho, tt=mid: tt * np.asarray(g(rho)),
-                                       lo_res if lo_res is not None else hi_res)
+                                       lo_res if lo_res is not None else hi_res,
+                                       warm_max_cuts=warm_max_cuts)
             if mid_res.peak_pull_mpa >= target:
                 hi, hi_res = mid, mid_res
             else:

@@ -42,6 +42,20 @@ DEEP_N_BASIS = 20
 DEEP_FIT_FACE = "bonded"
 #: Gauss-Newton iterations of a deep fit (each ~0.5-2 s: one tangent solve per function).
 DEEP_MAX_ITERATIONS = 40
+#: A warm-started forward solve of the fit (from the last accepted state, or a start's growth
+#: step from the one before) fails once its growth path's step is cut more than this often:
+#: the fit then regrows that state from no growth, or starts from the last grown one, as after
+#: any failed warm solve (docs/model.md §12.9, "The fit"). A warm path that fails cuts its
+#: step 14-19 times before the step falls below 1e-4; those that succeed in the fits of
+#: docs/deepnetwork.md cut it at most 3 times (benchmarks/RESULTS.md). Solves from no growth
+#: are not capped: one of the 10 nm site's succeeds after 15 cuts.
+DEEP_WARM_MAX_CUTS = 4
+#: Iterations whose forward solve failed from the warm and the cold start before a deep fit
+#: stops as unreachable (``GaussNewtonOptions.max_failed_iterations``; the flat fit's is 2):
+#: each costs two failing growth paths (5-14 s each on docs/deepnetwork.md's sites), and there
+#: no converged fit has such an iteration, while every fit that went on past one stopped
+#: anyway (a second one, or E_A > DEEP_MAX_E_A); it stops sooner now (benchmarks/RESULTS.md).
+DEEP_MAX_FAILED_ITERATIONS = 1
 
 
 class DeepForwardModel:
@@ -64,7 +78,7 @@ class DeepForwardModel:
         g_fn = as_function(g, self.r_nm)
         self.solves += 1
         try:
-            return self.model.grow(g_fn, stop)
+            return self.model.grow(g_fn, stop, warm_max_cuts=DEEP_WARM_MAX_CUTS)
         except GrowthConvergenceError as exc:
             raise ForwardFailure(str(exc), exc.last_result) from exc
 
@@ -73,7 +87,8 @@ class DeepForwardModel:
         c = np.asarray(coeffs, dtype=float).copy()
         self.solves += 1
         try:
-            res = self.model.solve_fixed(lambda rho: self.basis.evaluate(c, rho), initial)
+            res = self.model.solve_fixed(lambda rho: self.basis.evaluate(c, rho), initial,
+                                         warm_max_cuts=DEEP_WARM_MAX_CUTS)
         except GrowthConvergenceError as exc:
             raise ForwardFailure(str(exc)) from exc
         return GrowthResult(**{**res.__dict__, "coeffs": c})
@@ -137,7 +152,8 @@ def invert_deep(face: DeepFace, s_nm: np.ndarray, f_target_mpa: np.ndarray, para
     # the linear start first; the paper's tanh start where that fit does not converge
     # (docs/model.md §12.9, "The fit"), the better of the two kept
     started = time.perf_counter()
-    gn = GaussNewtonOptions(max_iterations=DEEP_MAX_ITERATIONS, irls_rounds=0)
+    gn = GaussNewtonOptions(max_iterations=DEEP_MAX_ITERATIONS, irls_rounds=0,
+                            max_failed_iterations=DEEP_MAX_FAILED_ITERATIONS)
     base = InversionOptions(start="tanh", n_basis=n_basis, check_reachability=False,
                             gauss_newton=gn)
     try:
@@ -188,6 +204,7 @@ def judged(fit: InversionResult) -> InversionResult:
     return fit
 
 
-__all__ = ["DEEP_FIT_FACE", "DEEP_MAX_E_A", "DEEP_MAX_ITERATIONS", "DEEP_N_BASIS",
+__all__ = ["DEEP_FIT_FACE", "DEEP_MAX_E_A", "DEEP_MAX_FAILED_ITERATIONS", "DEEP_MAX_ITERATIONS",
+           "DEEP_N_BASIS", "DEEP_WARM_MAX_CUTS",
            "DeepForwardModel", "invert_deep", "invert_meridian", "judged", "linear_start",
            "required_on_area_radius"]

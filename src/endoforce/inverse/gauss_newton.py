@@ -254,7 +254,8 @@ def _lm(model: ForwardModel, f_target_mpa: np.ndarray, c0: np.ndarray, *, linear
             if (options.max_failed_iterations is not None
                     and failed_iterations >= options.max_failed_iterations):
                 unreachable = (f"the forward solves failed from the warm and the cold start in "
-                               f"{failed_iterations} iterations")
+                               f"{failed_iterations} iteration"
+                               f"{'' if failed_iterations == 1 else 's'}")
                 message = f"unreachable: {unreachable}"
                 break
             mu *= 10.0
