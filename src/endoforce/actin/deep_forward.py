@@ -86,7 +86,8 @@ class DeepGrowthModel:
     def solve_fixed(self, q: Profile, start: GrowthResult | None = None, *,
                     warm_max_cuts: int | None = None) -> GrowthResult:
         """The state at growth amount q(rho), from ``start`` (warm) or from no growth;
-        ``warm_max_cuts``: a warm path fails once its step is cut more often (``_path``)."""
+        ``warm_max_cuts``: a warm path fails once its step is cut more often (``_path``; the
+        deep fit's cap, docs/model.md §12.9, "The fit")."""
         t0 = time.perf_counter()
         a1 = self.amount(q)
         if start is not None and start.state is not None and start.state.model_key == self.key:
