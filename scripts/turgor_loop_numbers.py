@@ -145,8 +145,8 @@ def render(rows: list[dict[str, Any]]) -> str:
     lines += ["", f"Over all shapes and seeds the noisy F_A is within 10 % of the imposed pull "
               f"in {n_in} of {n_all} tracings. Its 5-95 % band (the stage's default, "
               f"{N_BANDS} resampled and {N_BANDS} parametric draws, with the pull's edge) "
-              f"holds the pull in {sum(held)} of {len(held)} ({failed} draws failed; "
-              f"benchmarks/{BANDS.name})."]
+              f"holds the pull in {sum(held)} of {len(held)} (failed draws: {failed} of "
+              f"{2 * N_BANDS * len(held)}; benchmarks/{BANDS.name})."]
     return "\n".join(lines)
 
 
