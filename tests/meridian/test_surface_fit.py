@@ -149,6 +149,20 @@ def tube_mesh(noise_nm):
     return _mesh(r, z, noise_nm=noise_nm), imposed
 
 
+def _forces_or_stopped(run, imposed: float, converged: bool, rel: tuple[float, float, float]):
+    """Converged with F_A, F_axial and F_axial_res within ``rel`` of the imposed force, or
+    stopped, naming the smoothing."""
+    fit, b = run.meridian_fit, run.balance
+    if converged:
+        assert str(run.status) == "converged", fit.message
+        assert b.F_A_pN == pytest.approx(-imposed, rel=rel[0])
+        assert b.F_axial_pN == pytest.approx(imposed, rel=rel[1])
+        assert b.F_axial_res_pN == pytest.approx(imposed, rel=rel[2])
+    else:
+        assert str(run.status) == "stopped"
+        assert "the forces depend on the smoothing" in fit.message, fit.message
+
+
 @pytest.mark.slow
 def test_noisy_meshes_give_the_forward_force_or_are_stopped():
     """Noisy 3-D inputs take the weight chosen for their forces (force_smoothing: Lepskii's
@@ -165,16 +179,8 @@ def test_noisy_meshes_give_the_forward_force_or_are_stopped():
     for noise, converged in ((0.5, True), (1.0, False)):
         points, imposed = tube_mesh(noise)
         run = required_force(BARE, profiles=[points], **WALL_FREE)
-        fit, b = run.meridian_fit, run.balance
-        assert fit.smoothing_criterion == "forces"
-        if converged:
-            assert str(run.status) == "converged", fit.message
-            assert b.F_A_pN == pytest.approx(-imposed, rel=0.05)
-            assert b.F_axial_pN == pytest.approx(imposed, rel=0.05)
-            assert b.F_axial_res_pN == pytest.approx(imposed, rel=0.03)
-        else:
-            assert str(run.status) == "stopped"
-            assert "the forces depend on the smoothing" in fit.message, fit.message
+        assert run.meridian_fit.smoothing_criterion == "forces"
+        _forces_or_stopped(run, imposed, converged, rel=(0.05, 0.05, 0.03))
     run = required_force(BARE, profiles=[_mesh(noise_nm=0.5)], **WALL_FREE)
     fit = run.meridian_fit
     assert str(run.status) == "stopped"
@@ -199,16 +205,8 @@ def test_a_voxelised_mask_of_the_forward_tube_gives_back_its_force_or_is_stopped
         mask = revolved_mask(r, z, voxel_nm=voxel_nm, thickness_nm=4.0, pose=POSE)
         path = write_mask_mrc(mask, tmp_path / f"tube_{voxel_nm:g}nm.mrc")
         run = required_force(BARE, profiles=[path], **WALL_FREE)
-        fit, b = run.meridian_fit, run.balance
-        assert b.F_axial_res_pN == pytest.approx(imposed, rel=0.03)
-        if converged:
-            assert str(run.status) == "converged", fit.message
-            assert b.F_A_pN == pytest.approx(-imposed, rel=0.03)
-            assert b.F_axial_pN == pytest.approx(imposed, rel=0.03)
-            assert b.F_axial_res_pN == pytest.approx(imposed, rel=0.01)
-        else:
-            assert str(run.status) == "stopped"
-            assert "the forces depend on the smoothing" in fit.message, fit.message
+        assert run.balance.F_axial_res_pN == pytest.approx(imposed, rel=0.03)
+        _forces_or_stopped(run, imposed, converged, rel=(0.03, 0.03, 0.01))
 
 
 @pytest.mark.slow

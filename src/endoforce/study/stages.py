@@ -163,7 +163,8 @@ def _check_invert(table: dict[str, Any], where: str) -> None:
 #: The forces stage (docs/model.md §2-6, §12): every numeric scalar of the forces summary.json
 #: (``ForcesResult.summary()``) but the timings and the bands. An output a point's membrane
 #: does not define (A_nm and beta_per_nm2 on the spline meridian, the spline's fit numbers on
-#: a Gaussian graph, the wall's without a wall, neck_radius_nm without a neck) is missing:
+#: a Gaussian graph, the wall's without a wall, neck_radius_nm without a neck, the pull's edge
+#: where it is resolved or the fit is a graph's) is missing:
 #: empty in results.csv. ``forces_converged`` is 1 when the stage's status (``forces_status``
 #: of summary.json: the balance and the meridian's fit) is converged, else 0.
 FORCES = Stage("forces", (
@@ -176,7 +177,8 @@ FORCES = Stage("forces", (
     ("tip_dip_nm", "nm"),
     ("profile_fit_smoothing_nm2", "nm^2"), ("profile_s_end_nm", "nm"), ("coat_slope", "1"),
     ("flat_coat_axial_pN", "pN"), ("wall_contact_radius_nm", "nm"), ("wall_force_pN", "pN"),
-    ("wall_max_pull_mpa", "MPa"), ("forces_converged", "1"),
+    ("wall_max_pull_mpa", "MPa"), ("forces_converged", "1"), ("F_A_edge_pN", "pN"),
+    ("F_A_edge_lobe_nm", "nm"), ("F_A_edge_response_lobe_nm", "nm"),
 ), _check_forces)
 #: One forward growth simulation from the paper's tanh profile (docs/model.md §7).
 GROWTH = Stage("growth", (
