@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 import pytest
+from tests.conftest import SHARED_DATA
 from typer.testing import CliRunner
 
 from endoforce.app.cli import app
@@ -22,6 +23,7 @@ from endoforce.forces.meridian.surface_fit import (
 from endoforce.forces.stage import required_force
 from endoforce.forces.surface_synthetic import (
     SitePose,
+    meridian_distance_nm,
     revolved_mask,
     revolved_mesh,
     u_pit_meridian,
@@ -34,6 +36,7 @@ from endoforce.shapes.known import pulled_tube
 from endoforce.shapes.loads import ActinLoad
 
 POSE = SitePose.tilted((12.5, -7.0, 31.0), 25.0, 40.0)
+TOMO14 = SHARED_DATA / "Membrane_2018June_Tomo14_Early_Invagination.txt"
 R, Z = u_pit_meridian(depth_nm=100.0, radius_nm=20.0, shoulder_nm=20.0, far_nm=150.0)
 
 
@@ -207,6 +210,32 @@ def test_a_voxelised_mask_of_the_forward_tube_gives_back_its_force_or_is_stopped
         run = required_force(BARE, profiles=[path], **WALL_FREE)
         assert run.balance.F_axial_res_pN == pytest.approx(imposed, rel=0.03)
         _forces_or_stopped(run, imposed, converged, rel=(0.03, 0.03, 0.01))
+
+
+@pytest.mark.slow
+def test_a_mesh_and_a_mask_of_the_shipped_tomo14_site_give_its_meridian_back(tmp_path):
+    """The shipped Tomo14 tracing's mean meridian (docs/anydepth.md), revolved about a tilted
+    axis, written as a .vtp mesh (64 azimuths) and as an MRC mask (1 nm voxels, a 4 nm sheet),
+    read back from the files: each 3-D fit gives the tracing's meridian back, converged (the
+    revolved site is axisymmetric, where the tracing's own sides are not). Compared from the
+    pole (the far-field plane is each fit's own: the tracing's meridian ends rising 3.5 nm, and
+    the 3-D fits stop short of that end). Measured: at most 0.03 nm (mesh) and 0.17 nm (mask)
+    from it; asked 0.1 nm and half a voxel."""
+    m = load_meridians(TOMO14, voxel_nm=1.0).mean().meridian
+    r, z = m.r_nm[::10], m.z_nm[::10] - m.z_nm[-1]  # 2 nm apart, far end at z = 0
+    mesh = revolved_mesh(r, z, n_phi=64, pose=None)
+    files = {0.1: write_mesh(type(mesh)(POSE.to_world(mesh.points_nm), mesh.triangles),
+                             tmp_path / "tomo14.vtp"),
+             0.5: write_mask_mrc(revolved_mask(r, z, voxel_nm=1.0, thickness_nm=4.0,
+                                               pose=POSE), tmp_path / "tomo14.mrc")}
+    for tol_nm, path in files.items():
+        fit = load_meridians([path]).mean()
+        got = fit.meridian
+        assert str(fit.status) == "converged", fit.message
+        inside = got.s_nm <= m.s_nm[-1] - 20.0
+        d = meridian_distance_nm(got.r_nm[inside], got.z_nm[inside] - got.z_nm[0], m.r_nm,
+                                 m.z_nm - m.z_nm[0])
+        assert np.max(d) < tol_nm, path.name
 
 
 @pytest.mark.slow
